@@ -1,0 +1,486 @@
+"""Configuration files (TOML): the schema, its defaults and its validation.
+
+One schema describes every table any gyroctl command reads. Every command validates
+the whole file against the whole schema, then uses the tables it needs:
+
+* a missing key takes its default;
+* an unknown key or table is an error (a typo must never fall back silently to a
+  default), and so is a value of the wrong type or out of range; the message names
+  the file, the key and the value;
+* ``[gyroscope]`` (physical parameters, SI units) and ``[gyroscope.dimensionless]``
+  (the dimensionless parameters of the paper's Eq. (2)-(4)) are alternatives: giving
+  both is an error.
+
+``gyroctl config`` prints :func:`default_config_text`, the complete default file with
+a comment on every key, as a starting point.
+
+To add a table, add a :class:`Table` to :data:`SCHEMA`; nothing else changes.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+import math
+import tomllib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from gyroctl.errors import ConfigError, ParameterError
+from gyroctl.parameters import (
+    DIMENSIONLESS_FIELDS,
+    PAPER_DIMENSIONLESS,
+    PAPER_PARAMETERS,
+    PHYSICAL_FIELDS,
+    DimensionlessParameters,
+    PhysicalParameters,
+)
+
+__all__ = [
+    "SCHEMA",
+    "Config",
+    "Key",
+    "Table",
+    "default_config_text",
+    "load_config",
+    "parse_config",
+    "to_toml",
+]
+
+
+@dataclass(frozen=True)
+class Key:
+    """One key of a config table.
+
+    Parameters
+    ----------
+    name : str
+        The key as written in the file.
+    default : object
+        The value a missing key takes.
+    kind : str
+        ``"float"`` (a finite number), ``"int"``, ``"bool"``, ``"str"``, or ``"pair"``
+        (a list of two finite numbers, one per axis).
+    doc : str
+        One-line description, printed as the key's comment by ``gyroctl config``.
+    unit : str
+        Unit, in brackets in the comment (``"-"`` for dimensionless).
+    choices : tuple of str, optional
+        Allowed values of a ``"str"`` key.
+    check : callable, optional
+        ``check(value)`` returns ``None`` if the value is valid, or the reason it is
+        not, phrased to follow "must" (``"be > 0"``).
+    """
+
+    name: str
+    default: Any
+    kind: str
+    doc: str
+    unit: str = "-"
+    choices: tuple[str, ...] | None = None
+    check: Callable[[Any], str | None] | None = None
+
+
+@dataclass(frozen=True)
+class Table:
+    """One table of the config schema.
+
+    Parameters
+    ----------
+    name : str
+        Dotted table name (``"gyroscope.dimensionless"``).
+    doc : str
+        Description, printed above the table by ``gyroctl config``.
+    keys : tuple of Key
+        The table's keys.
+    alternative_to : str, optional
+        Name of a table this one replaces: giving both is an error, and
+        ``gyroctl config`` prints this one commented out.
+    """
+
+    name: str
+    doc: str
+    keys: tuple[Key, ...]
+    alternative_to: str | None = None
+
+    def key(self, name: str) -> Key:
+        """The :class:`Key` called ``name``."""
+        for k in self.keys:
+            if k.name == name:
+                return k
+        raise KeyError(name)
+
+    def defaults(self) -> dict[str, Any]:
+        """The table's default values."""
+        return {k.name: k.default for k in self.keys}
+
+
+def positive(value) -> str | None:
+    """Check for :class:`Key`: the value must be > 0."""
+    return None if value > 0 else "be > 0"
+
+
+def non_negative(value) -> str | None:
+    """Check for :class:`Key`: the value must be >= 0."""
+    return None if value >= 0 else "be >= 0"
+
+
+_PHYSICAL_DOCS = {
+    "mass": ("proof mass m", "kg"),
+    "k_xx": ("spring constant of the x axis", "N/m"),
+    "k_yy": ("spring constant of the y axis", "N/m"),
+    "k_xy": ("coupling stiffness between the axes", "N/m"),
+    "d_xx": ("damping constant of the x axis", "N s/m"),
+    "d_yy": ("damping constant of the y axis", "N s/m"),
+    "d_xy": ("coupling damping between the axes", "N s/m"),
+    "omega_z": ("angular rate about z, Omega_z", "rad/s"),
+    "q0": ("reference length q0 (the unit of dimensionless position)", "m"),
+    "omega0": ("reference frequency omega0 (dimensionless time t* = omega0 t)", "rad/s"),
+}
+_DIMENSIONLESS_DOCS = {
+    "omega_x_sq": "omega_x^2 = k_xx / (m omega0^2)",
+    "omega_y_sq": "omega_y^2 = k_yy / (m omega0^2)",
+    "omega_xy": "omega_xy = k_xy / (m omega0^2)",
+    "d_xx": "d_xx / (m omega0)",
+    "d_yy": "d_yy / (m omega0)",
+    "d_xy": "d_xy / (m omega0)",
+    "omega_z": "Omega_z / omega0",
+}
+
+SCHEMA: dict[str, Table] = {
+    "gyroscope": Table(
+        "gyroscope",
+        "Physical gyroscope parameters in SI units; default: Chu, Fei and Hou (2019), "
+        "Sec. IV, with omega0 = 1000 rad/s (the paper prints Hz; only rad/s gives its "
+        "dimensionless values).",
+        tuple(
+            Key(name, getattr(PAPER_PARAMETERS, name), "float", *_PHYSICAL_DOCS[name])
+            for name in PHYSICAL_FIELDS
+        ),
+    ),
+    "gyroscope.dimensionless": Table(
+        "gyroscope.dimensionless",
+        "Alternative to [gyroscope]: the dimensionless parameters of Eq. (2)-(4). With "
+        "this table the physical scales are unknown, and SI outputs are null.",
+        tuple(
+            Key(name, getattr(PAPER_DIMENSIONLESS, name), "float", _DIMENSIONLESS_DOCS[name])
+            for name in DIMENSIONLESS_FIELDS
+        ),
+        alternative_to="gyroscope",
+    ),
+}
+"""The whole config schema, table by table, in the order ``gyroctl config`` prints."""
+
+
+@dataclass(frozen=True)
+class Config:
+    """A validated configuration.
+
+    Attributes
+    ----------
+    resolved : dict
+        The complete configuration, every key present (defaults filled in), nested as
+        in the file. For the gyroscope, only the table that was used appears.
+    path : pathlib.Path or None
+        The file it came from, or ``None`` for the defaults.
+    gyroscope : PhysicalParameters or DimensionlessParameters
+        The validated gyroscope parameters.
+    """
+
+    resolved: dict
+    path: Path | None = None
+    gyroscope: PhysicalParameters | DimensionlessParameters = field(
+        default=PAPER_PARAMETERS
+    )
+
+    def table(self, name: str) -> dict:
+        """The resolved values of table ``name`` (a dotted name)."""
+        node = self.resolved
+        for part in name.split("."):
+            node = node[part]
+        return dict(node)
+
+
+def _where(source: str | None, name: str) -> str:
+    return f"{source}: {name}" if source else name
+
+
+def _coerce(key: Key, value, field_name: str, source: str | None):
+    """Check the type and range of one value; return it normalised."""
+
+    def fail(reason):
+        raise ConfigError(f"{_where(source, field_name)} = {_show(value)}: must {reason}")
+
+    if key.kind == "float":
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            fail("be a number")
+        value = float(value)
+        if not math.isfinite(value):
+            fail("be finite")
+    elif key.kind == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            fail("be an integer")
+    elif key.kind == "bool":
+        if not isinstance(value, bool):
+            fail("be true or false")
+    elif key.kind == "str":
+        if not isinstance(value, str):
+            fail("be a string")
+        if key.choices is not None and value not in key.choices:
+            fail("be one of " + ", ".join(json.dumps(c) for c in key.choices))
+    elif key.kind == "pair":
+        if (
+            not isinstance(value, list)
+            or len(value) != 2
+            or any(isinstance(v, bool) or not isinstance(v, int | float) for v in value)
+        ):
+            fail("be a list of two numbers, one per axis ([x, y])")
+        value = [float(v) for v in value]
+        if not all(math.isfinite(v) for v in value):
+            fail("be finite")
+    else:  # pragma: no cover - a schema bug, not a user error
+        raise TypeError(f"unknown key kind {key.kind!r}")
+    if key.check is not None:
+        items = value if key.kind == "pair" else [value]
+        for item in items:
+            reason = key.check(item)
+            if reason:
+                fail(reason)
+    return value
+
+
+def _show(value) -> str:
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, dict):
+        return "a table"
+    return repr(value)
+
+
+def _unknown(name: str, known: list[str], source: str | None, what: str) -> ConfigError:
+    close = difflib.get_close_matches(name.rsplit(".", 1)[-1], known, n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    listing = ", ".join(known) if known else "none"
+    return ConfigError(f"{_where(source, name)}: unknown {what}{hint}; known: {listing}")
+
+
+def parse_config(data: dict, *, source: str | None = None, path: Path | None = None) -> Config:
+    """Validate a parsed config against :data:`SCHEMA` and fill in the defaults.
+
+    Parameters
+    ----------
+    data : dict
+        The config as parsed from TOML.
+    source : str, optional
+        Where it came from, for error messages (a file name).
+    path : pathlib.Path, optional
+        The file, recorded in :attr:`Config.path`.
+
+    Returns
+    -------
+    Config
+
+    Raises
+    ------
+    ConfigError
+        For an unknown table or key, a value of the wrong type or out of range, or
+        both ``[gyroscope]`` and ``[gyroscope.dimensionless]``.
+    """
+    top_tables = sorted({name.split(".")[0] for name in SCHEMA})
+    for name, value in data.items():
+        if name not in top_tables:
+            raise _unknown(name, top_tables, source, "table")
+        if not isinstance(value, dict):
+            raise ConfigError(f"{_where(source, name)} = {_show(value)}: must be a table")
+
+    values: dict[str, dict] = {}
+    for table in SCHEMA.values():
+        node = data
+        for part in table.name.split("."):
+            node = node.get(part, {}) if isinstance(node, dict) else {}
+        if not isinstance(node, dict):
+            raise ConfigError(f"{_where(source, table.name)} = {_show(node)}: must be a table")
+        given = {k: v for k, v in node.items() if f"{table.name}.{k}" not in SCHEMA}
+        known = [k.name for k in table.keys]
+        for k, v in given.items():
+            if k not in known:
+                subtables = [n.split(".")[-1] for n in SCHEMA if n.startswith(table.name + ".")]
+                raise _unknown(f"{table.name}.{k}", known + subtables, source, "key")
+            if isinstance(v, dict):
+                raise ConfigError(f"{_where(source, f'{table.name}.{k}')} = a table: must "
+                                  f"be a value ({table.key(k).kind})")
+        values[table.name] = {
+            k: _coerce(table.key(k), v, f"{table.name}.{k}", source) for k, v in given.items()
+        }
+
+    physical_given = values["gyroscope"]
+    dimless_given = "dimensionless" in data.get("gyroscope", {})
+    if physical_given and dimless_given:
+        raise ConfigError(
+            f"{_where(source, 'gyroscope')}: give either [gyroscope] (physical: "
+            f"{', '.join(sorted(physical_given))}) or [gyroscope.dimensionless], not both"
+        )
+
+    resolved: dict[str, Any] = {}
+    for table in SCHEMA.values():
+        if table.name.startswith("gyroscope"):
+            continue
+        _set(resolved, table.name, {**table.defaults(), **values[table.name]})
+
+    try:
+        if dimless_given:
+            prefix = "gyroscope.dimensionless"
+            gvals = {**SCHEMA[prefix].defaults(), **values[prefix]}
+            gyro = DimensionlessParameters(**gvals)
+            resolved["gyroscope"] = {"dimensionless": gvals}
+        else:
+            prefix = "gyroscope"
+            gvals = {**SCHEMA[prefix].defaults(), **physical_given}
+            gyro = PhysicalParameters(**gvals)
+            resolved["gyroscope"] = gvals
+    except ParameterError as exc:
+        raise ConfigError(
+            f"{_where(source, f'{prefix}.{exc.field}')} = {_show(exc.value)}: must {exc.reason}"
+        ) from None
+    # Order the resolved tables as the schema does.
+    ordered = {"gyroscope": resolved.pop("gyroscope"), **resolved}
+    return Config(resolved=ordered, path=path, gyroscope=gyro)
+
+
+def _set(tree: dict, dotted: str, value: dict) -> None:
+    parts = dotted.split(".")
+    node = tree
+    for part in parts[:-1]:
+        node = node.setdefault(part, {})
+    node.setdefault(parts[-1], {}).update(value)
+
+
+def load_config(path: str | Path | None = None) -> Config:
+    """Load and validate a TOML config file, or return the defaults.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path, optional
+        The file; ``None`` gives the default configuration.
+
+    Returns
+    -------
+    Config
+
+    Raises
+    ------
+    ConfigError
+        If the file cannot be read, is not valid TOML, or does not fit the schema.
+    """
+    if path is None:
+        return parse_config({})
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise ConfigError(f"--config {str(path)!r}: no such file") from None
+    except OSError as exc:
+        raise ConfigError(f"--config {str(path)!r}: cannot be read ({exc.strerror})") from None
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: is not UTF-8 text") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: invalid TOML: {exc}") from None
+    return parse_config(data, source=str(path), path=path)
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"cannot write {value!r} as TOML")
+
+
+def _comment(key: Key) -> str:
+    text = key.doc
+    if key.unit:
+        text += f" [{key.unit}]"
+    if key.choices:
+        text += "; one of " + ", ".join(json.dumps(c) for c in key.choices)
+    return text
+
+
+def default_config_text() -> str:
+    """The complete default config file, every key with a comment.
+
+    Returns
+    -------
+    str
+        TOML text that :func:`load_config` reads back to the default configuration.
+    """
+    lines = [
+        "# gyroctl configuration (TOML). Every key is optional: a missing key takes the",
+        "# value shown here; an unknown key or table is an error.",
+        "# Units: physical keys are SI; everything else is in the paper's dimensionless",
+        "# units (time t* = omega0 t, position q / q0, force u / (m omega0^2 q0)).",
+    ]
+    for table in SCHEMA.values():
+        lead = "# " if table.alternative_to else ""
+        lines.append("")
+        for doc_line in _wrap(table.doc, 86):
+            lines.append(f"# {doc_line}")
+        lines.append(f"{lead}[{table.name}]")
+        width = max(len(f"{k.name} = {_toml_value(k.default)}") for k in table.keys)
+        for key in table.keys:
+            assignment = f"{key.name} = {_toml_value(key.default)}"
+            lines.append(f"{lead}{assignment:<{width}}  # {_comment(key)}")
+    return "\n".join(lines) + "\n"
+
+
+def to_toml(resolved: dict) -> str:
+    """Write a resolved configuration (:attr:`Config.resolved`) back as TOML.
+
+    Parameters
+    ----------
+    resolved : dict
+        Nested tables of values.
+
+    Returns
+    -------
+    str
+        TOML text that :func:`load_config` reads back to the same configuration.
+    """
+    lines: list[str] = []
+
+    def emit(prefix: str, node: dict) -> None:
+        scalars = {k: v for k, v in node.items() if not isinstance(v, dict)}
+        if scalars:
+            lines.append(f"[{prefix}]")
+            lines.extend(f"{k} = {_toml_value(v)}" for k, v in scalars.items())
+            lines.append("")
+        for k, v in node.items():
+            if isinstance(v, dict):
+                emit(f"{prefix}.{k}" if prefix else k, v)
+
+    emit("", resolved)
+    return "\n".join(lines)
+
+
+def _wrap(text: str, width: int) -> list[str]:
+    words, lines, line = text.split(), [], ""
+    for word in words:
+        if line and len(line) + 1 + len(word) > width:
+            lines.append(line)
+            line = word
+        else:
+            line = f"{line} {word}" if line else word
+    if line:
+        lines.append(line)
+    return lines

@@ -1,0 +1,127 @@
+"""Output folders: the one place where gyroctl writes a ``--out DIR``.
+
+A command that writes a folder
+
+* refuses a non-empty ``DIR`` unless ``force=True`` (``--force``);
+* writes everything into a temporary folder beside ``DIR`` and renames it to ``DIR``
+  only when complete, so that a failure leaves ``DIR`` as it was (nothing already
+  written is lost, nothing is left half-written);
+* records what made it in ``DIR/run.json``: the gyroctl version, the resolved config,
+  and whatever the command adds (seeds, engine, method, step).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as _dt
+import os
+import platform
+import shutil
+import sys
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+
+from gyroctl._version import __version__
+from gyroctl.errors import UserError
+from gyroctl.jsonio import write_json
+
+__all__ = ["output_folder", "run_record", "write_run_record"]
+
+
+@contextlib.contextmanager
+def output_folder(path: str | os.PathLike, *, force: bool = False) -> Iterator[Path]:
+    """Context manager that yields a temporary folder to be renamed to ``path``.
+
+    Parameters
+    ----------
+    path : path-like
+        The output folder ``DIR``.
+    force : bool, optional
+        Replace a non-empty ``DIR``. Its old contents are removed only after the new
+        folder is complete.
+
+    Yields
+    ------
+    pathlib.Path
+        The temporary folder to write into.
+
+    Raises
+    ------
+    UserError
+        If ``DIR`` exists and is not an empty folder and ``force`` is false, or if it
+        is a file.
+    """
+    final = Path(path)
+    if final.exists() and not final.is_dir():
+        raise UserError(f"--out {str(final)!r}: exists and is not a folder")
+    if final.is_dir() and any(final.iterdir()) and not force:
+        raise UserError(
+            f"--out {str(final)!r}: folder is not empty (use --force to replace it)"
+        )
+    parent = final.resolve().parent
+    parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.tmp-", dir=parent))
+    try:
+        yield tmp
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    old = None
+    if final.exists():
+        old = Path(tempfile.mkdtemp(prefix=f".{final.name}.old-", dir=parent))
+        os.replace(final, old / final.name)
+    os.replace(tmp, final)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def run_record(config, command: str, **extra) -> dict:
+    """What made an output folder, for ``run.json``.
+
+    Parameters
+    ----------
+    config : gyroctl.config.Config
+        The resolved configuration.
+    command : str
+        The command that ran (``"simulate"``, ``"reproduce"``, ...).
+    **extra
+        Anything else worth recording: seeds, engine, method, step.
+
+    Returns
+    -------
+    dict
+        JSON-ready record.
+    """
+    record = {
+        "gyroctl_version": __version__,
+        "command": command,
+        "created_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+        "python": sys.version.split()[0],
+        "platform": platform.platform(),
+        "config_file": None if config.path is None else str(config.path),
+        "config": config.resolved,
+    }
+    record.update(extra)
+    return record
+
+
+def write_run_record(folder: Path, config, command: str, **extra) -> Path:
+    """Write :func:`run_record` to ``folder / "run.json"``.
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        The (temporary) output folder.
+    config : gyroctl.config.Config
+        The resolved configuration.
+    command : str
+        The command that ran.
+    **extra
+        Passed to :func:`run_record`.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    return write_json(folder / "run.json", run_record(config, command, **extra))

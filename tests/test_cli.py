@@ -1,0 +1,129 @@
+"""The command line: JSON output, exit codes, error messages."""
+
+import json
+import math
+
+import pytest
+
+from gyroctl.parameters import PhysicalParameters
+
+
+def _reject(constant):
+    raise ValueError(f"non-strict JSON constant {constant}")
+
+
+def test_model_json_default(run_cli):
+    proc = run_cli("model", "--json")
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads(proc.stdout, parse_constant=_reject)
+    # Printed values of the paper, Sec. IV.
+    d = report["dimensionless"]
+    assert round(d["omega_x_sq"], 1) == 355.3 and round(d["omega_xy"], 2) == 70.99
+    assert set(d) == {"omega_x_sq", "omega_y_sq", "omega_xy", "d_xx", "d_yy", "d_xy", "omega_z"}
+    names = [m["name"] for m in report["modes"]]
+    assert names == ["drive", "sense"]
+    for mode in report["modes"]:
+        assert {"name", "natural_frequency", "damping_ratio", "quality_factor",
+                "frequency_hz"} <= set(mode)
+        # f [Hz] = wn omega0 / (2 pi), omega0 = 1000 rad/s.
+        assert mode["frequency_hz"] == pytest.approx(
+            mode["natural_frequency"] * 1000 / (2 * math.pi))
+    assert report["units"] == {"time_unit_s": 0.001, "length_unit_m": 1e-6,
+                               "force_unit_n": pytest.approx(1.8e-7)}
+
+
+def test_model_json_other_physical_set(run_cli, tmp_path):
+    # An illustrative device (not from a publication): heavier mass, uncoupled axes,
+    # no rotation, so each mode has the closed form wn = sqrt(k / (m omega0^2)).
+    cfg = tmp_path / "other.toml"
+    cfg.write_text(
+        "[gyroscope]\nmass = 5.0e-9\nk_xx = 20.0\nk_yy = 31.25\nk_xy = 0.0\n"
+        "d_xx = 1.0e-8\nd_yy = 2.0e-8\nd_xy = 0.0\nomega_z = 0.0\nq0 = 1.0e-6\n"
+        "omega0 = 1.0e4\n"
+    )
+    proc = run_cli("model", "--config", str(cfg), "--json")
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads(proc.stdout, parse_constant=_reject)
+    m_w02 = 5.0e-9 * 1.0e8
+    drive, sense = report["modes"]
+    assert drive["natural_frequency"] == pytest.approx(math.sqrt(20.0 / m_w02), rel=1e-12)
+    assert sense["natural_frequency"] == pytest.approx(math.sqrt(31.25 / m_w02), rel=1e-12)
+    # zeta = d* / (2 wn) with d* = d / (m omega0).
+    assert drive["damping_ratio"] == pytest.approx(
+        1.0e-8 / (5.0e-9 * 1.0e4) / (2 * math.sqrt(20.0 / m_w02)), rel=1e-9)
+    assert drive["frequency_hz"] == pytest.approx(math.sqrt(20.0 / 5.0e-9) / (2 * math.pi))
+
+
+def test_model_json_dimensionless_gives_null_si_keys(run_cli, tmp_path):
+    cfg = tmp_path / "d.toml"
+    cfg.write_text("[gyroscope.dimensionless]\nomega_x_sq = 400.0\n")
+    proc = run_cli("model", "--config", str(cfg), "--json")
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads(proc.stdout, parse_constant=_reject)
+    assert report["source"] == "dimensionless"
+    assert report["mode_split_hz"] is None
+    assert all(v is None for v in report["units"].values())
+    assert all(m["frequency_hz"] is None for m in report["modes"])
+
+
+def test_model_table(run_cli):
+    proc = run_cli("model")
+    assert proc.returncode == 0
+    assert "drive" in proc.stdout and "sense" in proc.stdout
+
+
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        ("[gyroscope]\nmass = -1.0\n", "gyroscope.mass = -1.0: must be > 0"),
+        ("[gyroscope]\nmas = 1.0\n", "gyroscope.mas: unknown key"),
+        ("[gyroscope\n", "invalid TOML"),
+    ],
+)
+def test_user_errors_exit_2_with_one_line(run_cli, tmp_path, text, needle):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text(text)
+    proc = run_cli("model", "--config", str(cfg), "--json")
+    assert proc.returncode == 2
+    assert proc.stdout == ""
+    assert needle in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+    assert "Traceback" not in proc.stderr
+
+
+def test_missing_config_file_exits_2(run_cli):
+    proc = run_cli("model", "--config", "does-not-exist.toml")
+    assert proc.returncode == 2
+    assert "does-not-exist.toml" in proc.stderr and "no such file" in proc.stderr
+
+
+def test_bad_arguments_exit_2_with_one_line(run_cli):
+    proc = run_cli("model", "--bogus")
+    assert proc.returncode == 2
+    assert "--bogus" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+    proc = run_cli("no-such-command")
+    assert proc.returncode == 2
+
+
+def test_config_command_output_is_a_valid_config(run_cli, tmp_path):
+    proc = run_cli("config")
+    assert proc.returncode == 0
+    cfg = tmp_path / "default.toml"
+    cfg.write_text(proc.stdout)
+    proc = run_cli("model", "--config", str(cfg), "--json")
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads(proc.stdout, parse_constant=_reject)
+    default = json.loads(run_cli("model", "--json").stdout)
+    assert report == default
+
+
+def test_version(run_cli):
+    proc = run_cli("--version")
+    assert proc.returncode == 0
+    assert proc.stdout.startswith("gyroctl ")
+
+
+def test_physical_parameters_of_the_cli_example_are_valid():
+    # The illustrative set used above is itself valid (sanity of the test input).
+    PhysicalParameters(5.0e-9, 20.0, 31.25, 0.0, 1.0e-8, 2.0e-8, 0.0, 0.0, 1.0e-6, 1.0e4)
