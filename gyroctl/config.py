@@ -61,8 +61,9 @@ class Key:
     default : object
         The value a missing key takes.
     kind : str
-        ``"float"`` (a finite number), ``"int"``, ``"bool"``, ``"str"``, or ``"pair"``
-        (a list of two finite numbers, one per axis).
+        ``"float"`` (a finite number), ``"int"``, ``"bool"``, ``"str"``, ``"pair"``
+        (a list of two finite numbers, one per axis), or ``"vector"`` (a list of
+        ``length`` finite numbers).
     doc : str
         One-line description, printed as the key's comment by ``gyroctl config``.
     unit : str
@@ -72,6 +73,8 @@ class Key:
     check : callable, optional
         ``check(value)`` returns ``None`` if the value is valid, or the reason it is
         not, phrased to follow "must" (``"be > 0"``).
+    length : int, optional
+        Number of entries of a ``"vector"`` key.
     """
 
     name: str
@@ -81,6 +84,7 @@ class Key:
     unit: str = "-"
     choices: tuple[str, ...] | None = None
     check: Callable[[Any], str | None] | None = None
+    length: int = 2
 
 
 @dataclass(frozen=True)
@@ -170,6 +174,106 @@ SCHEMA: dict[str, Table] = {
         ),
         alternative_to="gyroscope",
     ),
+    "controller": Table(
+        "controller",
+        "The controller and its gains; keys are the paper's symbols (Sec. III-IV), "
+        "defaults the paper's values where it gives them (see the docs page 'Theory "
+        "and departures from the paper' for the others).",
+        (
+            Key("kind", "nbpidgsmfc", "str", "BPIDGSMC, NBPIDGSMC (RBF) or NBPIDGSMFC "
+                "(RBF and fuzzy switching)", "", choices=("bpidgsmc", "nbpidgsmc",
+                                                           "nbpidgsmfc")),
+            Key("c1", 10.0, "float", "backstepping gain c1 of Eq. (11) (paper: c(0) = 10)",
+                "1/time unit"),
+            Key("lambda1", 100.0, "float", "proportional gain lambda1 of the surface (17)",
+                "1/time unit"),
+            Key("lambda2", 10.0, "float", "integral gain lambda2 of the surface (17)",
+                "1/time unit^2"),
+            Key("k", 100.0, "float", "decay rate k of the global term f = f0 exp(-k t)",
+                "1/time unit", check=non_negative),
+            Key("rho", 100.0, "float", "switching gain rho (fixed gain of BPIDGSMC and "
+                "NBPIDGSMC)", "force units", check=non_negative),
+            Key("delta", 0.1, "float", "regularisation delta of S e1'e2 / (|S|^2 + "
+                "delta^2) (the paper's term is singular at S = 0)", "surface units",
+                check=positive),
+            Key("boundary_layer", 0.0, "float", "boundary layer phi of rho S / max(|S|, "
+                "phi); 0 is the paper's hard switching", "surface units",
+                check=non_negative),
+            Key("F", 50.0, "float", "learning rate F of the RBF weights, Eq. (34)",
+                check=non_negative),
+            Key("gamma", 10.0, "float", "learning rate gamma of the fuzzy parameters, "
+                "Eq. (46)", check=non_negative),
+            Key("rbf_input", "state", "str", "RBF input: the state [q, q'] (Gamma(X) is a "
+                "function of it) or the paper's literal error [e, e']", "",
+                choices=("state", "error")),
+            Key("rbf_grid", 3, "int", "Gaussian nodes per input dimension (rbf_grid^4 "
+                "nodes on a grid over [-1, 1]^4, scaled)", "",
+                check=lambda v: None if 1 <= v <= 9 else "be between 1 and 9"),
+            Key("rbf_width", 1.0, "float", "width sigma of the Gaussians, scaled units",
+                check=positive),
+            Key("rbf_scale", [1.5, 1.5, 7.0, 7.0], "vector", "scales of the RBF input "
+                "(ranges of q and q' on the paper's reference)", check=positive, length=4),
+            Key("rbf_linear", False, "bool", "append the scaled input as four linear "
+                "features (Gamma(X) is linear in X)", ""),
+            Key("fuzzy_centres", [-10.0, 0.0, 10.0], "vector", "centres of the "
+                "memberships NM, ZO, PM (paper Sec. IV)", "surface units", length=3),
+            Key("fuzzy_width", 5.0, "float", "width of the memberships exp(-((S - c) / "
+                "width)^2) (paper Sec. IV)", "surface units", check=positive),
+            Key("fuzzy_normalised", True, "bool", "normalise the fuzzy basis "
+                "(centre-average defuzzifier)", ""),
+            Key("theta0", [-100.0, 0.0, 100.0], "vector", "initial fuzzy parameters "
+                "(NM, ZO, PM) on each axis", "force units", length=3),
+        ),
+    ),
+    "reference": Table(
+        "reference",
+        "Reference trajectory qd_i = amplitude_i sin(frequency_i t) (paper Sec. IV).",
+        (
+            Key("amplitude", [1.0, 1.0], "pair", "amplitude per axis [x, y]"),
+            Key("frequency", [6.17, 5.11], "pair", "angular frequency per axis [x, y]",
+                "rad per time unit"),
+        ),
+    ),
+    "disturbance": Table(
+        "disturbance",
+        "Disturbance force, sampled every sample_time and held. The paper uses "
+        "10 randn per axis and gives no sample time.",
+        (
+            Key("kind", "gaussian", "str", "kind of disturbance", "",
+                choices=("none", "constant", "sinusoid", "gaussian")),
+            Key("value", [0.0, 0.0], "pair", "constant: force per axis", "force units"),
+            Key("amplitude", [0.0, 0.0], "pair", "sinusoid: amplitude per axis",
+                "force units"),
+            Key("frequency", [0.0, 0.0], "pair", "sinusoid: angular frequency per axis",
+                "rad per time unit"),
+            Key("phase", [0.0, 0.0], "pair", "sinusoid: phase per axis", "rad"),
+            Key("std", [10.0, 10.0], "pair", "gaussian: standard deviation per axis",
+                "force units", check=non_negative),
+            Key("sample_time", 1e-3, "float", "hold time of each sample, a multiple of "
+                "simulation.step", "time units", check=positive),
+            Key("seed", 0, "int", "gaussian: seed (run i of a batch draws from "
+                "SeedSequence(seed).spawn(N)[i])", "", check=non_negative),
+        ),
+    ),
+    "simulation": Table(
+        "simulation",
+        "Fixed-step simulation. The chattering of the hard switching law depends on "
+        "the step: reports state it.",
+        (
+            Key("t_final", 20.0, "float", "horizon (the paper gives none)", "time units",
+                check=positive),
+            Key("step", 1e-3, "float", "fixed step", "time units", check=positive),
+            Key("method", "rk4", "str", "fixed-step method", "", choices=("rk4", "euler")),
+            Key("engine", "fast", "str", "compiled engine or python-control's "
+                "interconnection", "", choices=("fast", "python-control")),
+            Key("initial_state", [0.0, 0.0, 0.0, 0.0], "vector",
+                "initial plant state [q0, q1, dq0, dq1] (paper: zero)", length=4),
+            Key("state_bound", 1e3, "float", "a run whose |q| or |dq| exceeds this has "
+                "diverged", check=positive),
+            Key("transient", 1.0, "float", "metrics of the steady state start here",
+                "time units", check=non_negative),
+        ),
+    ),
 }
 """The whole config schema, table by table, in the order ``gyroctl config`` prints."""
 
@@ -230,20 +334,22 @@ def _coerce(key: Key, value, field_name: str, source: str | None):
             fail("be a string")
         if key.choices is not None and value not in key.choices:
             fail("be one of " + ", ".join(json.dumps(c) for c in key.choices))
-    elif key.kind == "pair":
+    elif key.kind in ("pair", "vector"):
+        size = 2 if key.kind == "pair" else key.length
         if (
             not isinstance(value, list)
-            or len(value) != 2
+            or len(value) != size
             or any(isinstance(v, bool) or not isinstance(v, int | float) for v in value)
         ):
-            fail("be a list of two numbers, one per axis ([x, y])")
+            fail("be a list of two numbers, one per axis ([x, y])" if key.kind == "pair"
+                 else f"be a list of {size} numbers")
         value = [float(v) for v in value]
         if not all(math.isfinite(v) for v in value):
             fail("be finite")
     else:  # pragma: no cover - a schema bug, not a user error
         raise TypeError(f"unknown key kind {key.kind!r}")
     if key.check is not None:
-        items = value if key.kind == "pair" else [value]
+        items = value if key.kind in ("pair", "vector") else [value]
         for item in items:
             reason = key.check(item)
             if reason:

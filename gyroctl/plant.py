@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
+from gyroctl._numba import helper
 from gyroctl.parameters import (
     PAPER_DIMENSIONLESS,
     DimensionlessParameters,
@@ -55,13 +56,16 @@ OUTPUT_NAMES = STATE_NAMES
 """Plant outputs: the full state (positions, then velocities)."""
 
 
+@helper
 def gyroscope_acceleration(
     q0, q1, dq0, dq1, f0, f1, omega_x_sq, omega_y_sq, omega_xy, d_xx, d_yy, d_xy, omega_z
 ):
     """Accelerations of the gyroscope, Eq. (4): ``q'' = f - (D + 2 Omega) q' - K q``.
 
-    A plain function of floats, with no allocation, so that both python-control and a
-    compiled simulation engine can call it.
+    A plain function of floats, with no allocation, compiled by numba, so that the
+    python-control systems, the controller laws (for the model-based dynamics
+    ``Gamma(X)``, with ``f = 0``) and the fast simulation engine all call this one
+    definition.
 
     Parameters
     ----------

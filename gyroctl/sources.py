@@ -1,0 +1,212 @@
+"""Reference and disturbance signals: specifications, validated, and their samples.
+
+* :class:`Reference`: ``qd_i = A_i sin(w_i t)`` with analytic derivatives; the paper's
+  default is ``x_d = sin(6.17 t)``, ``y_d = sin(5.11 t)`` (Sec. IV).
+* :class:`Disturbance`: ``none``, ``constant`` (``value`` per axis), ``sinusoid``
+  (``amplitude``, ``frequency``, ``phase`` per axis) or ``gaussian`` (``std`` per axis,
+  10 in the paper), each sampled every ``sample_time`` and held between samples.
+
+Random disturbances are drawn in numpy from ``SeedSequence(seed).spawn(N)[i]`` for
+run ``i`` of a batch; a single run is run 0. So a run gives the same disturbance
+alone and inside any batch.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from gyroctl.errors import ParameterError
+
+__all__ = ["DISTURBANCE_KINDS", "Disturbance", "Reference", "seed_sequence"]
+
+DISTURBANCE_KINDS = ("none", "constant", "sinusoid", "gaussian")
+
+
+def _pair(name, value):
+    try:
+        out = tuple(float(v) for v in value)
+    except TypeError:
+        raise ParameterError(name, value, "be two numbers, one per axis") from None
+    if len(out) != 2:
+        raise ParameterError(name, value, "be two numbers, one per axis")
+    if not all(math.isfinite(v) for v in out):
+        raise ParameterError(name, value, "be finite")
+    return out
+
+
+@dataclass(frozen=True)
+class Reference:
+    """Sinusoidal reference ``qd_i(t) = A_i sin(w_i t)``.
+
+    Parameters
+    ----------
+    amplitude : pair of float
+        ``A_x, A_y`` [-] (units of ``q0``); paper: 1, 1.
+    frequency : pair of float
+        ``w_x, w_y`` [rad per dimensionless time unit]; paper: 6.17, 5.11.
+    """
+
+    amplitude: tuple[float, float] = (1.0, 1.0)
+    frequency: tuple[float, float] = (6.17, 5.11)
+
+    def __post_init__(self):
+        object.__setattr__(self, "amplitude", _pair("amplitude", self.amplitude))
+        object.__setattr__(self, "frequency", _pair("frequency", self.frequency))
+
+    def as_array(self) -> np.ndarray:
+        """``[A_x, A_y, w_x, w_y]``, the engine's reference vector."""
+        return np.array([*self.amplitude, *self.frequency], dtype=float)
+
+    def evaluate(self, t) -> np.ndarray:
+        """``qd, qd', qd''`` at times ``t``.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Dimensionless times [-].
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape ``(6,) + shape(t)``: ``qd[0], qd[1], dqd[0], dqd[1], ddqd[0], ddqd[1]``.
+        """
+        t = np.asarray(t, dtype=float)
+        a = np.asarray(self.amplitude).reshape((2,) + (1,) * t.ndim)
+        w = np.asarray(self.frequency).reshape((2,) + (1,) * t.ndim)
+        s = np.sin(w * t)
+        c = np.cos(w * t)
+        return np.concatenate([a * s, a * w * c, -a * w * w * s])
+
+
+def seed_sequence(seed: int, run: int = 0) -> np.random.SeedSequence:
+    """The seed sequence of run ``run`` of a batch seeded with ``seed``.
+
+    Equal to ``numpy.random.SeedSequence(seed).spawn(N)[run]`` for any ``N > run``.
+
+    Parameters
+    ----------
+    seed : int
+        Batch seed (>= 0).
+    run : int
+        Index of the run in the batch (0 for a single run).
+
+    Returns
+    -------
+    numpy.random.SeedSequence
+    """
+    return np.random.SeedSequence(seed, spawn_key=(run,))
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """A disturbance force per axis, sampled every ``sample_time`` and held.
+
+    Parameters
+    ----------
+    kind : {"none", "constant", "sinusoid", "gaussian"}
+        Kind of signal.
+    value : pair of float
+        ``constant``: the force per axis [-].
+    amplitude, frequency, phase : pair of float
+        ``sinusoid``: ``d_i = amplitude_i sin(frequency_i t + phase_i)`` [-, rad per
+        time unit, rad], evaluated at the sample times.
+    std : pair of float
+        ``gaussian``: standard deviation per axis [-]; paper: 10 (``10 randn``).
+    sample_time : float
+        Hold time ``Ts`` of each sample [-]; a multiple of the simulation step. The
+        paper gives none; default 1e-3 (1 us for ``omega0 = 1000 rad/s``).
+    seed : int
+        ``gaussian``: seed of the batch (run ``i`` draws from
+        :func:`seed_sequence` ``(seed, i)``).
+    """
+
+    kind: str = "gaussian"
+    value: tuple[float, float] = (0.0, 0.0)
+    amplitude: tuple[float, float] = (0.0, 0.0)
+    frequency: tuple[float, float] = (0.0, 0.0)
+    phase: tuple[float, float] = (0.0, 0.0)
+    std: tuple[float, float] = (10.0, 10.0)
+    sample_time: float = 1e-3
+    seed: int = 0
+
+    def __post_init__(self):
+        if self.kind not in DISTURBANCE_KINDS:
+            raise ParameterError("kind", self.kind, "be one of " + ", ".join(DISTURBANCE_KINDS))
+        for name in ("value", "amplitude", "frequency", "phase", "std"):
+            object.__setattr__(self, name, _pair(name, getattr(self, name)))
+        if min(self.std) < 0:
+            raise ParameterError("std", self.std, "be >= 0")
+        ts = self.sample_time
+        if isinstance(ts, bool) or not isinstance(ts, int | float) or not ts > 0 \
+                or not math.isfinite(ts):
+            raise ParameterError("sample_time", ts, "be a finite number > 0")
+        object.__setattr__(self, "sample_time", float(ts))
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer) \
+                or self.seed < 0:
+            raise ParameterError("seed", self.seed, "be an integer >= 0")
+
+    @property
+    def is_random(self) -> bool:
+        """Whether the disturbance depends on the seed."""
+        return self.kind == "gaussian"
+
+    def bound(self) -> tuple[float, float]:
+        """A per-axis magnitude bound [-]: exact for the deterministic kinds, 3 ``std``
+        (a 3-sigma bound, exceeded by 0.27 % of samples) for ``gaussian``."""
+        if self.kind == "none":
+            return (0.0, 0.0)
+        if self.kind == "constant":
+            return tuple(abs(v) for v in self.value)
+        if self.kind == "sinusoid":
+            return tuple(abs(v) for v in self.amplitude)
+        return tuple(3.0 * s for s in self.std)
+
+    def samples(self, n_samples: int, run: int = 0) -> np.ndarray:
+        """The held samples ``d(k Ts)``, ``k = 0 .. n_samples - 1``.
+
+        Parameters
+        ----------
+        n_samples : int
+            Number of samples.
+        run : int
+            Index of the run in a batch (selects the random stream).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(n_samples, 2)`` [-].
+        """
+        if self.kind == "none":
+            return np.zeros((n_samples, 2))
+        if self.kind == "constant":
+            return np.tile(np.asarray(self.value), (n_samples, 1))
+        if self.kind == "sinusoid":
+            t = np.arange(n_samples)[:, None] * self.sample_time
+            return np.asarray(self.amplitude) * np.sin(
+                np.asarray(self.frequency) * t + np.asarray(self.phase))
+        rng = np.random.default_rng(seed_sequence(self.seed, run))
+        return rng.standard_normal((n_samples, 2)) * np.asarray(self.std)
+
+    def at(self, t, samples: np.ndarray) -> np.ndarray:
+        """The held value at times ``t`` from ``samples``: ``samples[floor(t / Ts)]``.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times [-].
+        samples : numpy.ndarray
+            ``(n_samples, 2)`` from :meth:`samples`.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(2,) + shape(t)``.
+        """
+        # The 1e-9 relative nudge keeps t = k Ts, computed in floating point as k h,
+        # inside sample k rather than at the end of sample k - 1.
+        k = np.floor(np.asarray(t, dtype=float) / self.sample_time * (1 + 1e-12) + 1e-9)
+        k = np.clip(k.astype(np.int64), 0, samples.shape[0] - 1)
+        return np.moveaxis(samples[k], -1, 0)
