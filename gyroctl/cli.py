@@ -123,6 +123,118 @@ def _cmd_model(args) -> int:
     return ExitCode.OK
 
 
+def _add_out(parser: argparse.ArgumentParser, default: str | None) -> None:
+    parser.add_argument(
+        "--out", metavar="DIR", default=default, required=default is None,
+        help="output folder (refused if not empty, unless --force)"
+        + (f"; default {default!r}" if default else ""),
+    )
+    parser.add_argument("--force", action="store_true",
+                        help="replace a non-empty output folder (only once complete)")
+
+
+def _add_engine(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--engine", choices=("fast", "python-control"), default=None,
+                        help="simulation engine (default: [simulation] engine)")
+
+
+def _scenario(args):
+    from gyroctl.scenario import Scenario
+
+    config = load_config(args.config)
+    scenario = Scenario.from_config(config)
+    if getattr(args, "engine", None):
+        import dataclasses
+
+        scenario = scenario.replace(
+            settings=dataclasses.replace(scenario.settings, engine=args.engine))
+    return config, scenario
+
+
+def _simulation_record(scenario) -> dict:
+    st, d = scenario.settings, scenario.disturbance
+    return {"engine": st.engine, "method": st.method, "step": st.step,
+            "t_final": st.t_final, "transient": st.transient,
+            "disturbance_kind": d.kind, "sample_time": d.sample_time, "seed": d.seed}
+
+
+def _si_metrics(metrics: dict, scales) -> dict:
+    """SI counterparts of the metrics that have a physical unit (null without scales)."""
+    def conv(key, fn):
+        value = metrics.get(key)
+        if value is None or scales is None:
+            return None
+        return [None if v is None else float(fn(v)) for v in value]
+
+    return {
+        "rms_error_m": conv("rms_error", scales.length_to_metres),
+        "max_error_m": conv("max_error", scales.length_to_metres),
+        "control_rms_n": conv("control_rms", scales.force_to_newtons),
+        "control_peak_n": conv("control_peak", scales.force_to_newtons),
+        "reaching_time_s": conv("reaching_time", scales.time_to_seconds),
+    }
+
+
+def _cmd_simulate(args) -> int:
+    from gyroctl.output import output_folder, write_csv, write_run_record
+
+    config, scenario = _scenario(args)
+    resp = scenario.simulate()
+    metrics = {
+        "controller": scenario.design.kind,
+        "diverged": resp.diverged,
+        "message": resp.message,
+        **_simulation_record(scenario),
+        **resp.metrics,
+        **_si_metrics(resp.metrics, scenario.plant.scales),
+    }
+    with output_folder(args.out, force=args.force) as tmp:
+        write_csv(tmp / "trajectory.csv", ["t", *resp.output_labels],
+                  [resp.time, *resp.y])
+        from gyroctl.jsonio import write_json
+
+        write_json(tmp / "metrics.json", metrics)
+        write_run_record(tmp, config, "simulate", **_simulation_record(scenario))
+    if resp.diverged:
+        print(f"gyroctl simulate: {scenario.design.kind} {resp.message}; the run up to "
+              f"then is in {args.out}", file=sys.stderr)
+        return ExitCode.NEGATIVE
+    rms = metrics["rms_error"]
+    summary = ("no steady-state metrics (t_final <= transient)" if rms is None else
+               f"rms tracking error {rms[0]:.4g}, {rms[1]:.4g} "
+               f"(t >= {scenario.settings.transient:g})")
+    print(f"{scenario.design.kind}: {summary}; wrote {args.out}")
+    return ExitCode.OK
+
+
+def _cmd_reproduce(args) -> int:
+    import time
+
+    from gyroctl.output import output_folder, write_run_record
+    from gyroctl.studies.reproduce import reproduce, write_reproduction
+
+    start = time.perf_counter()
+    config, scenario = _scenario(args)
+    rep = reproduce(config) if not args.engine else _reproduce_with(config, scenario)
+    with output_folder(args.out, force=args.force) as tmp:
+        files = write_reproduction(rep, tmp)
+        write_run_record(tmp, config, "reproduce", **_simulation_record(rep.scenario),
+                         simulation_wall_s=rep.seconds)
+    for v in rep.verdicts:
+        verdict = "holds" if v["holds"] else "does not hold"
+        adjusted = "holds" if v["holds_adjusted"] else "does not hold"
+        print(f"  {v['key']:<11} paper's values: {verdict:<14} adjusted: {adjusted}")
+    print(f"reproduction: {len(files)} files in {args.out} "
+          f"({time.perf_counter() - start:.1f} s; simulations {rep.seconds:.2f} s)")
+    return ExitCode.OK
+
+
+def _reproduce_with(config, scenario):
+    from gyroctl.studies.reproduce import reproduce
+
+    return reproduce(config, scenario=scenario)
+
+
 def _cmd_config(args) -> int:
     sys.stdout.write(default_config_text())
     return ExitCode.OK
@@ -145,6 +257,18 @@ def _build_parser() -> _Parser:
     _add_config(p)
     _add_json(p)
     p.set_defaults(handler=_cmd_model)
+
+    p = sub.add_parser("simulate", help="simulate the configured closed loop")
+    _add_config(p)
+    _add_out(p, None)
+    _add_engine(p)
+    p.set_defaults(handler=_cmd_simulate)
+
+    p = sub.add_parser("reproduce", help="reproduce Sec. IV of the paper (the main job)")
+    _add_config(p)
+    _add_out(p, "reproduction")
+    _add_engine(p)
+    p.set_defaults(handler=_cmd_reproduce)
     return parser
 
 

@@ -26,7 +26,7 @@ from gyroctl._version import __version__
 from gyroctl.errors import UserError
 from gyroctl.jsonio import write_json
 
-__all__ = ["output_folder", "run_record", "write_run_record"]
+__all__ = ["output_folder", "run_record", "write_csv", "write_run_record"]
 
 
 @contextlib.contextmanager
@@ -125,3 +125,33 @@ def write_run_record(folder: Path, config, command: str, **extra) -> Path:
     pathlib.Path
     """
     return write_json(folder / "run.json", run_record(config, command, **extra))
+
+
+def write_csv(path: str | os.PathLike, header, columns) -> Path:
+    """Write columns of numbers as CSV with a header row.
+
+    Non-finite values are written as empty cells (the CSV counterpart of JSON's
+    ``null``).
+
+    Parameters
+    ----------
+    path : path-like
+        Destination file.
+    header : sequence of str
+        Column names.
+    columns : sequence of array_like
+        One 1-D array per column, all of the same length.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    import numpy as np
+
+    path = Path(path)
+    data = np.column_stack([np.asarray(c, dtype=float) for c in columns])
+    with path.open("w", encoding="utf-8", newline="") as fh:
+        fh.write(",".join(header) + "\n")
+        for row in data:
+            fh.write(",".join(repr(float(v)) if np.isfinite(v) else "" for v in row) + "\n")
+    return path

@@ -127,3 +127,67 @@ def test_version(run_cli):
 def test_physical_parameters_of_the_cli_example_are_valid():
     # The illustrative set used above is itself valid (sanity of the test input).
     PhysicalParameters(5.0e-9, 20.0, 31.25, 0.0, 1.0e-8, 2.0e-8, 0.0, 0.0, 1.0e-6, 1.0e4)
+
+
+def test_simulate_writes_trajectory_metrics_and_run_record(run_cli, tmp_path):
+    cfg = tmp_path / "short.toml"
+    cfg.write_text("[controller]\nkind = \"bpidgsmc\"\n[simulation]\nt_final = 1.5\n")
+    proc = run_cli("simulate", "--config", str(cfg), "--out", "out")
+    assert proc.returncode == 0, proc.stderr
+    out = tmp_path / "out"
+    header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
+    for col in ("t", "q[0]", "q[1]", "qd[0]", "qd[1]", "u[0]", "u[1]", "s[0]", "s[1]"):
+        assert col in header
+    rows = (out / "trajectory.csv").read_text().splitlines()
+    assert len(rows) == 1 + 1501  # header + t = 0, 0.001, ..., 1.5
+    metrics = json.loads((out / "metrics.json").read_text(), parse_constant=_reject)
+    assert metrics["diverged"] is False and metrics["step"] == 0.001
+    # Physical scales known (default [gyroscope]): metres = q0 * dimensionless.
+    assert metrics["rms_error_m"][0] == pytest.approx(metrics["rms_error"][0] * 1e-6)
+    run = json.loads((out / "run.json").read_text(), parse_constant=_reject)
+    assert run["engine"] == "fast" and run["method"] == "rk4"
+    assert run["config"]["controller"]["kind"] == "bpidgsmc"
+
+
+def test_simulate_divergence_exits_1_and_keeps_the_run(run_cli, tmp_path):
+    # lambda1 = -300 makes the surface dynamics unstable: the run must stop at the bound.
+    cfg = tmp_path / "unstable.toml"
+    cfg.write_text("[controller]\nkind = \"bpidgsmc\"\nlambda1 = -300.0\n"
+                   "[simulation]\nt_final = 5.0\n")
+    proc = run_cli("simulate", "--config", str(cfg), "--out", "out")
+    assert proc.returncode == 1, proc.stderr
+    assert "diverged at t = " in proc.stderr and "Traceback" not in proc.stderr
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text(),
+                         parse_constant=_reject)
+    assert metrics["diverged"] is True
+    assert (tmp_path / "out" / "trajectory.csv").exists()
+
+
+def test_simulate_refuses_non_empty_out_and_bad_values(run_cli, tmp_path):
+    (tmp_path / "busy").mkdir()
+    (tmp_path / "busy" / "keep").write_text("x")
+    proc = run_cli("simulate", "--out", "busy")
+    assert proc.returncode == 2 and "not empty" in proc.stderr
+    assert (tmp_path / "busy" / "keep").read_text() == "x"
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text("[simulation]\nstep = 0.003\nt_final = 1.0\n")
+    proc = run_cli("simulate", "--config", str(cfg), "--out", "o")
+    assert proc.returncode == 2
+    assert "simulation.t_final = 1.0" in proc.stderr
+    cfg.write_text("[controller]\nrho = -5.0\n")
+    proc = run_cli("simulate", "--config", str(cfg), "--out", "o")
+    assert proc.returncode == 2 and "controller.rho = -5.0: must be >= 0" in proc.stderr
+    assert not (tmp_path / "o").exists()
+
+
+def test_reproduce_writes_the_figures_metrics_and_report(run_cli, tmp_path):
+    proc = run_cli("reproduce", "--out", "rep")
+    assert proc.returncode == 0, proc.stderr
+    rep = tmp_path / "rep"
+    for n in range(4, 12):
+        assert list(rep.glob(f"fig{n:02d}_*.png")), n
+    metrics = json.loads((rep / "metrics.json").read_text(), parse_constant=_reject)
+    assert set(metrics) >= {"bpidgsmc", "nbpidgsmc", "nbpidgsmfc", "adjusted"}
+    assert set(metrics["adjusted"]["changes"]) == {"nbpidgsmc", "nbpidgsmfc"}
+    report = (rep / "report.md").read_text()
+    assert "Fig. 9" in report and "adjusted" in report and "h = 0.001" in report

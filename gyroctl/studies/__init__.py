@@ -1,0 +1,1 @@
+"""Layer 7: studies built on the simulation and analysis layers."""

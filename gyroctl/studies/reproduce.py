@@ -1,0 +1,359 @@
+"""The reproduction of Sec. IV of Chu, Fei and Hou (2019): all three controllers on the
+paper's scenario, the paper's Fig. 4-11, the metrics and a report that checks each of
+the paper's claims (``paper-notes.md``, last section).
+
+Where a claim does not hold with the paper's values, a second, clearly labelled run
+(``adjusted``) shows what makes it hold, and says what was changed
+(:data:`ADJUSTMENTS`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from gyroctl.config import Config, load_config
+from gyroctl.jsonio import write_json
+from gyroctl.laws.design import KINDS
+from gyroctl.scenario import Scenario
+from gyroctl.simulate import ClosedLoopResponse
+
+__all__ = ["ADJUSTMENTS", "CLAIMS", "Reproduction", "reproduce", "write_reproduction"]
+
+ADJUSTMENTS = {
+    "nbpidgsmc": {"rbf_linear": True, "rbf_learning_rate": 2000.0},
+    "nbpidgsmfc": {"rbf_linear": True, "rbf_learning_rate": 2000.0,
+                   "fuzzy_centres": (-1.0, 0.0, 1.0), "fuzzy_width": 0.5,
+                   "theta0": (-200.0, 0.0, 200.0)},
+}
+"""What the ``adjusted`` run changes, per controller, and why:
+
+* ``rbf_linear = True``: four linear features (the scaled state) beside the Gaussians.
+  ``Gamma(X) = -M q' - K q`` is linear in the state, so the network can then represent
+  it exactly (approximation error ``eps = 0``); the 81 Gaussians alone cannot on the
+  range of the reference.
+* ``rbf_learning_rate = 2000`` (paper: 50): with ``F = 50`` the weights learn only
+  while ``|S|`` is large; once the loop slides, ``S ~ 0`` and ``W_hat' = F phi S`` stops.
+* fuzzy memberships at ``-1, 0, 1`` with width 0.5 (paper: ``-10, 0, 10``, width 5):
+  the surface under the fuzzy term stays within a few units, where the paper's
+  memberships are all nearly equal and give the term little slope;
+* ``theta0 = (-200, 0, 200)``: the fuzzy term starts as a switching of amplitude 200,
+  above the corrected sliding condition ``rho > 2 (E + eps_b)`` with the 3-sigma bound
+  ``E = 30`` per axis and the estimate error of the first time units.
+"""
+
+# Each claim: (key, text, figure, criterion text, test on the metrics).
+CLAIMS = (
+    ("tracking", "Fig. 5-6: position tracking of both axes is accurate; the error is small",
+     "fig05_tracking.png, fig06_tracking_errors.png",
+     "NBPIDGSMFC rms tracking error after the transient <= 1 % of the reference "
+     "amplitude on both axes"),
+    ("chattering", "Fig. 7 vs Fig. 8: with the fuzzy term the control is smooth; with the "
+     "fixed switching gain rho = 100 it chatters",
+     "fig07_control_nbpidgsmfc.png, fig08_control_nbpidgsmc.png",
+     "NBPIDGSMFC chattering index (total variation of u per unit time) <= half of "
+     "NBPIDGSMC's on both axes"),
+    ("surface", "Fig. 9: the sliding surface reaches zero fast and stays there",
+     "fig09_surfaces.png",
+     "NBPIDGSMFC abs(S) within the reaching band (1.0) for good by t = 1 on both axes"),
+    ("estimate", "Fig. 10: the RBF output almost overlaps the true Gamma(X)",
+     "fig10_rbf_estimate.png",
+     "NBPIDGSMFC rms(Gamma - Gamma_hat) after the transient <= 10 % of rms(Gamma)"),
+    ("theta", "Fig. 11: the fuzzy parameters theta_hat converge to constants",
+     "fig11_theta.png",
+     "NBPIDGSMFC theta_hat changes by <= 1 % of rho over the last quarter of the run"),
+)
+"""The paper's claims checked by the report."""
+
+
+@dataclass
+class Reproduction:
+    """The runs of a reproduction and the verdicts on the paper's claims.
+
+    Attributes
+    ----------
+    scenario : Scenario
+        The scenario (the paper's by default).
+    runs : dict
+        ``kind -> ClosedLoopResponse`` with the paper's values.
+    adjusted : dict
+        ``kind -> ClosedLoopResponse`` of the adjusted runs.
+    verdicts : list of dict
+        One per claim: ``claim``, ``figure``, ``criterion``, ``holds`` (paper's values),
+        ``holds_adjusted``, ``measured``, ``measured_adjusted``.
+    seconds : float
+        Wall time of the simulations [s].
+    """
+
+    scenario: Scenario
+    runs: dict[str, ClosedLoopResponse]
+    adjusted: dict[str, ClosedLoopResponse]
+    verdicts: list[dict] = field(default_factory=list)
+    seconds: float = 0.0
+
+
+def _rms_gamma(resp: ClosedLoopResponse) -> np.ndarray:
+    mask = resp.time >= resp.settings.transient
+    return np.array([math.sqrt(float(np.mean(resp.signal(f"gamma[{i}]")[mask] ** 2)))
+                     for i in range(2)])
+
+
+def _judge(key: str, fc: ClosedLoopResponse, fixed: ClosedLoopResponse, scenario: Scenario):
+    m = fc.metrics
+    amp = np.abs(np.asarray(scenario.reference.amplitude))
+    if key == "tracking":
+        value = m["rms_error"]
+        holds = value is not None and bool(np.all(np.asarray(value) <= 0.01 * amp))
+        return holds, {"rms_error": value}
+    if key == "chattering":
+        a, b = m["chattering_index"], fixed.metrics["chattering_index"]
+        ratio = None if a is None or b is None else [x / y for x, y in zip(a, b, strict=True)]
+        holds = ratio is not None and all(r <= 0.5 for r in ratio)
+        return holds, {"chattering_index_nbpidgsmfc": a, "chattering_index_nbpidgsmc": b,
+                       "ratio": ratio}
+    if key == "surface":
+        reach = m["reaching_time"]
+        holds = reach is not None and all(r is not None and r <= 1.0 for r in reach)
+        return holds, {"reaching_time": reach, "surface_peak": m["surface_peak"]}
+    if key == "estimate":
+        err = m["dynamics_estimate_rms_error"]
+        rel = None if err is None else (np.asarray(err) / _rms_gamma(fc)).tolist()
+        holds = rel is not None and all(r <= 0.10 for r in rel)
+        return holds, {"dynamics_estimate_rms_error": err, "relative": rel}
+    drift = m["theta_drift"]
+    rho = scenario.design.switching_gain
+    holds = drift is not None and all(d <= 0.01 * rho for d in drift)
+    return holds, {"theta_drift": drift}
+
+
+def reproduce(config: Config | None = None, *, scenario: Scenario | None = None) -> Reproduction:
+    """Run the paper's scenario with all three controllers, and the adjusted runs.
+
+    Parameters
+    ----------
+    config : Config, optional
+        Default: the built-in defaults (the paper's scenario). The ``[controller]``
+        gains apply to all three kinds; ``kind`` is ignored.
+    scenario : Scenario, optional
+        Use this scenario instead of the one built from ``config``.
+
+    Returns
+    -------
+    Reproduction
+    """
+    scenario = scenario or Scenario.from_config(config or load_config())
+    start = time.perf_counter()
+    runs = {kind: scenario.simulate(scenario.design.replace(kind=kind)) for kind in KINDS}
+    adjusted = {
+        kind: scenario.simulate(scenario.design.replace(kind=kind, **changes))
+        for kind, changes in ADJUSTMENTS.items()
+    }
+    seconds = time.perf_counter() - start
+    verdicts = []
+    for key, text, figure, criterion in CLAIMS:
+        holds, measured = _judge(key, runs["nbpidgsmfc"], runs["nbpidgsmc"], scenario)
+        holds_adj, measured_adj = _judge(key, adjusted["nbpidgsmfc"], adjusted["nbpidgsmc"],
+                                         scenario)
+        verdicts.append({"key": key, "claim": text, "figure": figure, "criterion": criterion,
+                         "holds": holds, "measured": measured,
+                         "holds_adjusted": holds_adj, "measured_adjusted": measured_adj})
+    return Reproduction(scenario, runs, adjusted, verdicts, seconds)
+
+
+def _fmt(value, spec=".3g"):
+    if value is None:
+        return "-"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, list | tuple):
+        return ", ".join(_fmt(v, spec) for v in value)
+    return format(value, spec)
+
+
+_TABLE_ROWS = (
+    ("rms_error", "rms tracking error (t >= transient)"),
+    ("max_error", "max tracking error (t >= transient)"),
+    ("iae", "integral of abs(e)"),
+    ("control_rms", "rms control"),
+    ("control_peak", "peak control"),
+    ("chattering_index", "chattering index (TV of u per time unit)"),
+    ("reaching_time", "reaching time (abs(S) <= 1 for good)"),
+    ("surface_peak", "peak abs(S)"),
+    ("dynamics_estimate_rms_error", "rms(Gamma - Gamma_hat)"),
+    ("theta_drift", "theta_hat drift, last quarter"),
+)
+
+
+def _metrics_table(runs: dict[str, ClosedLoopResponse]) -> list[str]:
+    names = list(runs)
+    lines = ["| metric [x, y] | " + " | ".join(n.upper() for n in names) + " |",
+             "| --- |" + " --- |" * len(names)]
+    for key, label in _TABLE_ROWS:
+        cells = [_fmt(runs[n].metrics[key]) for n in names]
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def report_markdown(rep: Reproduction) -> str:
+    """The reproduction report (Markdown).
+
+    Parameters
+    ----------
+    rep : Reproduction
+        A finished reproduction.
+
+    Returns
+    -------
+    str
+    """
+    sc = rep.scenario
+    st = sc.settings
+    d = sc.disturbance
+    lines = [
+        "# Reproduction of Chu, Fei and Hou (2019), Sec. IV",
+        "",
+        "Gyroscope of Sec. IV in dimensionless units (omega0 = 1000 rad/s), reference "
+        f"x_d = {sc.reference.amplitude[0]:g} sin({sc.reference.frequency[0]:g} t), "
+        f"y_d = {sc.reference.amplitude[1]:g} sin({sc.reference.frequency[1]:g} t), zero "
+        "initial state, gains c1 = "
+        f"{sc.design.backstepping_gain:g}, lambda1 = {sc.design.proportional_gain:g}, "
+        f"lambda2 = {sc.design.integral_gain:g}, k = {sc.design.global_decay_rate:g}, "
+        f"rho = {sc.design.switching_gain:g}, F = {sc.design.rbf_learning_rate:g}, "
+        f"gamma = {sc.design.fuzzy_learning_rate:g}.",
+        "",
+        f"Simulation: fixed-step {st.method.upper()}, step h = {st.step:g}, horizon "
+        f"{st.t_final:g}, engine {st.engine}. Disturbance: {d.kind}"
+        + (f", std {d.std[0]:g}, {d.std[1]:g} per axis, held for {d.sample_time:g}, "
+           f"seed {d.seed}" if d.kind == "gaussian" else "")
+        + f". Metrics after the transient t >= {st.transient:g}. The chattering index "
+        "depends on the step (it grows as h shrinks for the hard switching law).",
+        "",
+        "Departures from the paper (algebraic loop, regularisation, RBF input and design, "
+        "fuzzy basis, disturbance sample time) are derived in the docs page 'Theory and "
+        "departures from the paper'.",
+        "",
+        "## The three controllers with the paper's values",
+        "",
+        *_metrics_table(rep.runs),
+        "",
+        "## The paper's claims",
+        "",
+        "| claim | figure | criterion | paper's values | adjusted run |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for v in rep.verdicts:
+        lines.append(
+            f"| {v['claim']} | {v['figure']} | {v['criterion']} | "
+            f"{'holds' if v['holds'] else '**does not hold**'} "
+            f"({_measured(v['measured'])}) | "
+            f"{'holds' if v['holds_adjusted'] else '**does not hold**'} "
+            f"({_measured(v['measured_adjusted'])}) |"
+        )
+    lines += [
+        "",
+        "## The adjusted run",
+        "",
+        "Clearly labelled: not the paper's values. What changed, per controller:",
+        "",
+    ]
+    for kind, changes in ADJUSTMENTS.items():
+        text = ", ".join(f"{k} = {_fmt(list(v) if isinstance(v, tuple) else v)}"
+                         for k, v in changes.items())
+        lines.append(f"- {kind.upper()}: {text}")
+    lines += [
+        "",
+        "Why: Gamma(X) is linear in the state, so linear features let the network "
+        "represent it exactly; a larger F keeps it learning after the loop slides "
+        "(W_hat' = F phi S stops when S ~ 0); narrower memberships give the fuzzy term "
+        "slope where the surface actually lives, and starting it at amplitude 200 keeps "
+        "the loop sliding from the start. Figures: *_adjusted.png.",
+        "",
+        *_metrics_table(rep.adjusted),
+        "",
+        f"Simulation wall time: {rep.seconds:.2f} s for {len(rep.runs) + len(rep.adjusted)} "
+        "runs.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def _measured(measured: dict) -> str:
+    return "; ".join(f"{k} {_fmt(v)}" for k, v in measured.items())
+
+
+def write_reproduction(rep: Reproduction, folder: Path) -> list[Path]:
+    """Write the figures, ``metrics.json`` and ``report.md`` of a reproduction.
+
+    Parameters
+    ----------
+    rep : Reproduction
+        A finished reproduction.
+    folder : pathlib.Path
+        Output folder (normally the temporary folder of
+        :func:`gyroctl.output.output_folder`).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+    """
+    from gyroctl import plotting as pl
+
+    folder = Path(folder)
+    runs, adj = rep.runs, rep.adjusted
+    fc, n = runs["nbpidgsmfc"], runs["nbpidgsmc"]
+    design = rep.scenario.design
+    written = [
+        pl.save(pl.plot_memberships(design.fuzzy_centres, design.fuzzy_width),
+                folder / "fig04_memberships.png"),
+        pl.save(pl.plot_tracking(fc), folder / "fig05_tracking.png"),
+        pl.save(pl.plot_tracking_errors(list(runs.values())), folder / "fig06_tracking_errors.png"),
+        pl.save(pl.plot_control(fc, title="Fig. 7: control inputs, NBPIDGSMFC (fuzzy "
+                                f"switching; RK4, h = {fc.settings.step:g})"),
+                folder / "fig07_control_nbpidgsmfc.png"),
+        pl.save(pl.plot_control(n, title="Fig. 8: control inputs, NBPIDGSMC, fixed gain rho = "
+                                f"{design.switching_gain:g} (RK4, h = {n.settings.step:g})"),
+                folder / "fig08_control_nbpidgsmc.png"),
+        pl.save(pl.plot_surfaces(list(runs.values())), folder / "fig09_surfaces.png"),
+        pl.save(pl.plot_estimate(fc), folder / "fig10_rbf_estimate.png"),
+        pl.save(pl.plot_fuzzy_parameters(fc), folder / "fig11_theta.png"),
+        pl.save(pl.plot_tracking_errors(
+            [runs["bpidgsmc"], *adj.values()],
+            title="Fig. 6, adjusted run: tracking errors (BPIDGSMC unchanged)"),
+            folder / "fig06_tracking_errors_adjusted.png"),
+        pl.save(pl.plot_control(adj["nbpidgsmfc"], title="Fig. 7, adjusted run: control "
+                                "inputs, NBPIDGSMFC"), folder / "fig07_control_adjusted.png"),
+        pl.save(pl.plot_surfaces(list(adj.values()), title="Fig. 9, adjusted run: sliding "
+                                 "surfaces"), folder / "fig09_surfaces_adjusted.png"),
+        pl.save(pl.plot_estimate(adj["nbpidgsmfc"], title="Fig. 10, adjusted run: Gamma(X) "
+                                 "and its RBF estimate, NBPIDGSMFC"),
+                folder / "fig10_rbf_estimate_adjusted.png"),
+        pl.save(pl.plot_fuzzy_parameters(adj["nbpidgsmfc"], title="Fig. 11, adjusted run: "
+                                         "fuzzy parameters"),
+                folder / "fig11_theta_adjusted.png"),
+    ]
+    settings = rep.scenario.settings
+    metrics = {kind: resp.metrics for kind, resp in runs.items()}
+    metrics["adjusted"] = {
+        "changes": {k: {n: (list(v) if isinstance(v, tuple) else v) for n, v in c.items()}
+                    for k, c in ADJUSTMENTS.items()},
+        **{kind: resp.metrics for kind, resp in adj.items()},
+    }
+    metrics["claims"] = [
+        {k: v[k] for k in ("key", "claim", "figure", "criterion", "holds", "holds_adjusted")}
+        for v in rep.verdicts
+    ]
+    metrics["settings"] = {"t_final": settings.t_final, "step": settings.step,
+                           "method": settings.method, "engine": settings.engine,
+                           "transient": settings.transient,
+                           "sample_time": rep.scenario.disturbance.sample_time,
+                           "seed": rep.scenario.disturbance.seed}
+    written.append(write_json(folder / "metrics.json", metrics))
+    report = folder / "report.md"
+    report.write_text(report_markdown(rep), encoding="utf-8")
+    written.append(report)
+    return written
