@@ -8,7 +8,9 @@ import os
 import sys
 
 sys.path.insert(0, os.path.abspath(".."))
-os.environ.setdefault("MPLBACKEND", "Agg")
+# The notebook kernels inherit the environment: a non-interactive MPLBACKEND (set by
+# the tests and CI) would keep the tutorials' figures out of the pages.
+os.environ.pop("MPLBACKEND", None)
 
 import gyroctl
 

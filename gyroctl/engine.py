@@ -105,11 +105,12 @@ def _run_kernel(law, plant, x0, xc0, p, ref, dist, steps_per_sample, h, n_steps,
             for i in range(nc):
                 xc[i] += h * kc[0, i]
         ylog[k + 1, :] = x
+        # The first offending state is reported: plant states before controller states.
         for i in range(4):
-            if not (abs(x[i]) <= bound):  # also catches NaN
+            if bad < 0 and not (abs(x[i]) <= bound):  # also catches NaN
                 bad = i
         for i in range(nc):
-            if not math.isfinite(xc[i]):
+            if bad < 0 and not math.isfinite(xc[i]):
                 bad = 4 + i
         if bad >= 0 or (k + 1) % decimate == 0 or k + 1 == n_steps:
             xclog[row, :] = xc

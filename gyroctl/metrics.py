@@ -5,25 +5,21 @@ apply (no surface output, no RBF estimate, no fuzzy parameters, or a run that en
 before the transient). Definitions (``e = q - qd``, ``T0`` = ``transient``, ``T`` the
 final time):
 
-=============================  ==============================================================
-key                            definition
-=============================  ==============================================================
-``rms_error``                  ``sqrt(mean(e_i^2))`` over ``t >= T0``
-``max_error``                  ``max |e_i|`` over ``t >= T0``
-``iae``                        ``integral |e_i| dt`` over the whole run (trapezoid)
-``control_rms``                ``sqrt(mean(u_i^2))`` over the whole run
-``control_peak``               ``max |u_i|`` over the whole run
-``chattering_index``           total variation of ``u_i`` per unit time over ``t >= T0``:
-                               ``sum |u_i[k+1] - u_i[k]| / (T - T0)``. It depends on the
-                               step: the report states it
-``reaching_time``              the first time after which ``|S_i| <= surface_tolerance``
-                               for the rest of the run (0 if always; ``None`` if never)
-``surface_peak``               ``max |S_i|`` over the whole run
-``dynamics_estimate_rms_error``  ``sqrt(mean((Gamma_i - Gamma_hat_i)^2))`` over ``t >= T0``,
-                               where ``Gamma_hat`` is an RBF estimate
-``theta_drift``                ``max_m |theta_hat_im(T) - theta_hat_im(0.75 T)|``: the change
-                               of the fuzzy parameters over the last quarter of the run
-=============================  ==============================================================
+* ``rms_error``: ``sqrt(mean(e_i^2))`` over ``t >= T0``;
+* ``max_error``: ``max |e_i|`` over ``t >= T0``;
+* ``iae``: ``integral |e_i| dt`` over the whole run (trapezoid);
+* ``control_rms``: ``sqrt(mean(u_i^2))`` over the whole run;
+* ``control_peak``: ``max |u_i|`` over the whole run;
+* ``chattering_index``: the total variation of ``u_i`` per unit time over ``t >= T0``,
+  ``sum |u_i[k+1] - u_i[k]| / (T - T0)``; it depends on the step, which every report
+  states;
+* ``reaching_time``: the first time after which ``|S_i| <= surface_tolerance`` for the
+  rest of the run (0 if always; ``None`` if never);
+* ``surface_peak``: ``max |S_i|`` over the whole run;
+* ``dynamics_estimate_rms_error``: ``sqrt(mean((Gamma_i - Gamma_hat_i)^2))`` over
+  ``t >= T0``, where ``Gamma_hat`` is an RBF estimate;
+* ``theta_drift``: ``max_m |theta_hat_im(T) - theta_hat_im(0.75 T)|``, the change of
+  the fuzzy parameters over the last quarter of the run.
 """
 
 from __future__ import annotations

@@ -49,6 +49,7 @@ __all__ = [
     "ClosedLoopResponse",
     "SimulationDiverged",
     "SimulationSettings",
+    "run_metrics",
     "simulate",
 ]
 
@@ -100,7 +101,8 @@ class SimulationSettings:
                     or not math.isfinite(value) or not value > 0:
                 raise ParameterError(name, value, "be a finite number > 0")
             object.__setattr__(self, name, float(value))
-        if not (isinstance(self.transient, int | float) and math.isfinite(self.transient)
+        if isinstance(self.transient, bool) or not (
+                isinstance(self.transient, int | float) and math.isfinite(self.transient)
                 and self.transient >= 0):
             raise ParameterError("transient", self.transient, "be a finite number >= 0")
         if self.method not in METHODS:
@@ -176,6 +178,26 @@ class ClosedLoopResponse(control.TimeResponseData):
             raise KeyError(f"no signal {name!r}; signals: {', '.join(self.output_labels)}") \
                 from None
         return self.y[index]
+
+    def select(self, names) -> control.TimeResponseData:
+        """A plain :class:`control.TimeResponseData` with only some output signals.
+
+        Parameters
+        ----------
+        names : sequence of str
+            Output labels, e.g. ``["q[0]", "qd[0]"]``.
+
+        Returns
+        -------
+        control.TimeResponseData
+            For :func:`control.time_response_plot` of just those signals.
+        """
+        names = list(names)
+        rows = [self.signal(n) for n in names]
+        return control.TimeResponseData(
+            self.time, np.vstack(rows), output_labels=names, issiso=False,
+            title=self.title, sysname=self.sysname, plot_inputs=False,
+        )
 
     def check(self) -> ClosedLoopResponse:
         """Raise :class:`SimulationDiverged` if the run diverged; else return self."""
@@ -335,6 +357,56 @@ def simulate(
     return _response(raw, ctrl, true_plant, reference, settings, surface_tolerance)
 
 
+def run_metrics(raw: EngineRun, ctrl: Controller, plant: DimensionlessParameters,
+                reference: Reference, settings: SimulationSettings,
+                surface_tolerance: float = 1.0) -> dict:
+    """The metrics of one raw run (see :mod:`gyroctl.metrics`).
+
+    Parameters
+    ----------
+    raw : EngineRun
+        The arrays of a run, from either path.
+    ctrl : Controller
+        The controller that ran (its output names locate ``s`` and ``gamma_hat``).
+    plant : DimensionlessParameters
+        The true plant, for ``Gamma(X)``.
+    reference : Reference
+        The reference.
+    settings : SimulationSettings
+        Gives the transient.
+    surface_tolerance : float
+        Band for the reaching time [surface units].
+
+    Returns
+    -------
+    dict
+    """
+    t = raw.t
+    ref = reference.evaluate(t)
+    error = raw.plant_states[0:2] - ref[0:2]
+    names = list(ctrl.output_names)
+
+    def rows(prefix):
+        wanted = [f"{prefix}[0]", f"{prefix}[1]"]
+        if all(w in names for w in wanted):
+            return raw.outputs[[names.index(w) for w in wanted]]
+        return None
+
+    design = ctrl.design
+    has_rbf = rows("gamma_hat") is not None and (design is None or design.has_rbf)
+    theta = raw.controller_states[-6:] if design is not None and design.has_fuzzy else None
+    return compute_metrics(
+        t, error, raw.control,
+        surface=rows("s"),
+        gamma=_true_gamma(plant, raw.plant_states) if has_rbf else None,
+        gamma_hat=rows("gamma_hat") if has_rbf else None,
+        theta_times=raw.controller_times if theta is not None else None,
+        theta=theta,
+        transient=settings.transient,
+        surface_tolerance=surface_tolerance,
+    )
+
+
 def _response(raw: EngineRun, ctrl: Controller, plant, reference, settings,
               surface_tolerance) -> ClosedLoopResponse:
     t = raw.t
@@ -343,33 +415,10 @@ def _response(raw: EngineRun, ctrl: Controller, plant, reference, settings,
     error = q[0:2] - ref[0:2]
     gamma = _true_gamma(plant, q)
     names = list(ctrl.output_names)
-    outputs = raw.outputs
-
-    def rows(prefix):
-        wanted = [f"{prefix}[0]", f"{prefix}[1]"]
-        if all(w in names for w in wanted):
-            return outputs[[names.index(w) for w in wanted]]
-        return None
-
-    design = ctrl.design
-    theta = None
-    if design is not None and design.has_fuzzy:
-        theta = raw.controller_states[-6:]
-    metrics = compute_metrics(
-        t, error, raw.control,
-        surface=rows("s"),
-        gamma=gamma,
-        gamma_hat=rows("gamma_hat") if design is None or design.has_rbf else None,
-        theta_times=raw.controller_times if theta is not None else None,
-        theta=theta,
-        transient=settings.transient,
-        surface_tolerance=surface_tolerance,
-    )
-    if design is None and rows("gamma_hat") is None:
-        metrics["dynamics_estimate_rms_error"] = None
+    metrics = run_metrics(raw, ctrl, plant, reference, settings, surface_tolerance)
     labels = [*STATE_NAMES, *REFERENCE_OUTPUTS, "u[0]", "u[1]", *names,
               "d[0]", "d[1]", "e[0]", "e[1]", "gamma[0]", "gamma[1]"]
-    y = np.vstack([q, ref, raw.control, outputs, raw.disturbance, error, gamma])
+    y = np.vstack([q, ref, raw.control, raw.outputs, raw.disturbance, error, gamma])
     same_grid = raw.controller_times.size == t.size
     states = np.vstack([q, raw.controller_states]) if same_grid else q
     state_labels = [*STATE_NAMES, *ctrl.state_names] if same_grid else list(STATE_NAMES)

@@ -205,8 +205,8 @@ class Disturbance:
         numpy.ndarray
             ``(2,) + shape(t)``.
         """
-        # The 1e-9 relative nudge keeps t = k Ts, computed in floating point as k h,
-        # inside sample k rather than at the end of sample k - 1.
+        # The nudge (1e-12 relative, 1e-9 of a sample absolute) keeps t = k Ts, computed
+        # in floating point as k h, inside sample k rather than at the end of sample k - 1.
         k = np.floor(np.asarray(t, dtype=float) / self.sample_time * (1 + 1e-12) + 1e-9)
         k = np.clip(k.astype(np.int64), 0, samples.shape[0] - 1)
         return np.moveaxis(samples[k], -1, 0)

@@ -21,6 +21,7 @@ from __future__ import annotations
 import control
 import numpy as np
 
+from gyroctl.laws import controllers as _c
 from gyroctl.laws.design import Controller, ControllerDesign, global_offset
 from gyroctl.parameters import (
     PAPER_DIMENSIONLESS,
@@ -73,8 +74,8 @@ class _Packer:
         if self.design is None:
             return {"parameters": self.controller.parameters}
         params = {name: getattr(self.design, name) for name in _DESIGN_PARAMS}
-        params["global_offset"] = tuple(
-            self.controller.parameters[4:6])  # P_F0: the offset packed in
+        offset = self.controller.parameters[_c.P_F0:_c.P_F0 + 2]
+        params["global_offset"] = (float(offset[0]), float(offset[1]))
         return params
 
     def __call__(self, params: dict) -> np.ndarray:

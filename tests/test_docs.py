@@ -12,7 +12,7 @@ import gyroctl
 
 def test_docs_build_strict_and_execute_tutorials(tmp_path):
     # -W: any warning fails; myst-nb is configured to fail on any cell error.
-    env = dict(os.environ, MPLBACKEND="Agg")
+    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
     proc = subprocess.run(
         [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-b", "html", "-q",
          str(ROOT / "docs"), str(tmp_path / "html"), "-d", str(tmp_path / "doctrees")],
@@ -20,6 +20,8 @@ def test_docs_build_strict_and_execute_tutorials(tmp_path):
     )
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert (tmp_path / "html" / "tutorials" / "gyroscope_model.html").exists()
+    # The tutorials' figures are in the pages (a non-interactive backend would drop them).
+    assert len(list((tmp_path / "html" / "_images").glob("*.png"))) >= 3
 
 
 def test_every_public_callable_has_a_numpydoc_docstring():

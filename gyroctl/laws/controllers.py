@@ -174,13 +174,28 @@ def _rbf(xc, y, r, p, s0, s1, dxc, offset):
 
 @helper
 def _fuzzy(xc, p, s, offset, dxc):
-    """Fuzzy switching h_hat_i = theta_hat_i' psi_i(S_i) (37)-(38), and the law (46)."""
+    """Fuzzy switching h_hat_i = theta_hat_i' psi_i(S_i) (37)-(38), and the law (46).
+
+    The normalised basis is computed with the largest exponent subtracted, so that it
+    tends to (1, 0, 0) or (0, 0, 1) far from the centres instead of 0 / 0 when all
+    three Gaussians underflow (|S| > about 146 for the paper's memberships).
+    """
     width = p[P_FUZZY_WIDTH]
     c = P_FUZZY_CENTRES
-    mu0 = math.exp(-(((s - p[c]) / width) ** 2))
-    mu1 = math.exp(-(((s - p[c + 1]) / width) ** 2))
-    mu2 = math.exp(-(((s - p[c + 2]) / width) ** 2))
-    total = mu0 + mu1 + mu2 if p[P_FUZZY_NORMALISED] > 0.5 else 1.0
+    a0 = -(((s - p[c]) / width) ** 2)
+    a1 = -(((s - p[c + 1]) / width) ** 2)
+    a2 = -(((s - p[c + 2]) / width) ** 2)
+    if p[P_FUZZY_NORMALISED] > 0.5:
+        top = max(a0, a1, a2)
+        mu0 = math.exp(a0 - top)
+        mu1 = math.exp(a1 - top)
+        mu2 = math.exp(a2 - top)
+        total = mu0 + mu1 + mu2  # >= 1: the largest term is exp(0)
+    else:
+        mu0 = math.exp(a0)
+        mu1 = math.exp(a1)
+        mu2 = math.exp(a2)
+        total = 1.0
     psi0 = mu0 / total
     psi1 = mu1 / total
     psi2 = mu2 / total
