@@ -108,7 +108,7 @@ def numpy_fused(controller, plant, reference, samples, n_steps, h=STEP):
 
 
 # -- yardstick 2: one compiled function, the laws fused in by hand ---------------------
-@numba.njit(cache=True)
+@numba.njit(cache=False)  # compiled before timing; the test loads this file as another module
 def _fused_rhs(t, x, d, p, pl, ref, dx, fac):
     c1, l1, l2, k = p[0], p[1], p[2], p[3]
     g = int(p[19])
@@ -167,7 +167,7 @@ def _fused_rhs(t, x, d, p, pl, ref, dx, fac):
     dx[5] = e1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=False)  # compiled before timing; the test loads this file as another module
 def _fused_loop(x0, p, pl, ref, samples, n_steps, h):
     n = x0.size
     x = x0.copy()

@@ -36,6 +36,8 @@ LAW_TYPE = types.FunctionType(LAW_SIGNATURE)
 # numba writes its cache beside the sources; when the package is installed read-only it
 # falls back to NUMBA_CACHE_DIR or the user's cache folder by itself.
 _CACHE = os.environ.get("GYROCTL_NO_CACHE", "") == ""
+# Division by zero follows IEEE 754 (error_model="numpy"): it yields inf or nan, which
+# the engine's divergence check reports, instead of raising inside a compiled loop.
 
 
 def law(func):
@@ -51,17 +53,17 @@ def law(func):
     numba.core.registry.CPUDispatcher
         Callable from Python with numpy arrays, and from the engine kernels.
     """
-    return numba.njit(LAW_SIGNATURE, cache=_CACHE, nogil=True)(func)
+    return numba.njit(LAW_SIGNATURE, cache=_CACHE, nogil=True, error_model="numpy")(func)
 
 
 def helper(func):
     """Compile a helper of the laws: a plain function of floats and arrays (cached)."""
-    return numba.njit(cache=_CACHE, nogil=True)(func)
+    return numba.njit(cache=_CACHE, nogil=True, error_model="numpy")(func)
 
 
 def kernel(signature):
     """Compile an engine kernel with an explicit signature (cached, releases the GIL)."""
-    return numba.njit(signature, cache=_CACHE, nogil=True)
+    return numba.njit(signature, cache=_CACHE, nogil=True, error_model="numpy")
 
 
 def compile_law(func):

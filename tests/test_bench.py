@@ -8,7 +8,6 @@ ratios compare like with like.
 import importlib.util
 
 import numpy as np
-
 from conftest import ROOT
 
 _spec = importlib.util.spec_from_file_location("bench", ROOT / "analysis" / "bench_simulation.py")
