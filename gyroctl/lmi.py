@@ -143,9 +143,10 @@ def decay_rate_lmi(
         the strict inequality numerically meaningful without excluding decay rates
         within solver accuracy of the limit.
     tol : float, optional
-        Verification tolerance, relative to ``max(1, ||P||)``: eigenvalues of each
-        LMI must be ``<= tol`` and those of ``P`` ``>= 1 - tol``. 1e-9 is a few
-        thousand times the rounding of the eigenvalue computation for ``n <= 10``.
+        Verification: ``P``'s smallest eigenvalue must exceed ``tol * ||P||`` (1e-9:
+        a few thousand times the rounding of the eigenvalue computation for
+        ``n <= 10``), and every LMI's largest eigenvalue must be strictly negative, so
+        that the certificate proves the decay rate without any tolerance in its favour.
     solvers : sequence of str, optional
         Solvers to try, in order.
 
@@ -172,13 +173,14 @@ def decay_rate_lmi(
     Pv = (Pv + Pv.T) / 2
     scale = max(1.0, float(np.linalg.norm(Pv, 2)))
     worst = max(_max_eig(a.T @ Pv + Pv @ a + 2 * rate * Pv) for a in mats)
-    ok = _min_eig(Pv) >= 1.0 - tol * scale and worst <= tol * scale
+    ok = _min_eig(Pv) > tol * scale and worst < 0.0
     if not ok:
         return CheckResult(name, "unverified", None, Pv, solver,
                            f"{solver} returned {status}, but the certificate fails "
                            f"(max LMI eigenvalue {worst:.3g}, min eig P {_min_eig(Pv):.3g})")
     return CheckResult(name, "feasible", float(rate), Pv, solver,
-                       f"P verified: max LMI eigenvalue {worst:.3g} <= {tol * scale:.3g}")
+                       f"P verified: max LMI eigenvalue {worst:.3g} < 0, "
+                       f"min eig P {_min_eig(Pv):.3g}")
 
 
 def max_decay_rate(

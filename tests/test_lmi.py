@@ -1,0 +1,113 @@
+"""LMI checks: known feasible and infeasible cases, verification, agreement with
+python-control's H-infinity norm."""
+
+import control
+import numpy as np
+import pytest
+
+from gyroctl.gains import (
+    fuzzy_reach,
+    surface_decay_check,
+    surface_matrix,
+    switching_gain_check,
+)
+from gyroctl.laws import ControllerDesign
+from gyroctl.lmi import decay_rate_lmi, hinf_bound_lmi, max_decay_rate
+
+
+def test_decay_rate_of_a_single_matrix_is_its_spectral_abscissa():
+    # For one matrix the largest Lyapunov decay rate equals -max Re(eig) (closed form).
+    a = np.array([[-1.0, 5.0], [0.0, -3.0]])
+    res = max_decay_rate(a)
+    assert res.feasible
+    assert res.value == pytest.approx(1.0, rel=1e-3)  # bisection rel_tol 1e-4, margin 1e-7
+    assert decay_rate_lmi(a, 0.9).feasible
+    assert decay_rate_lmi(a, 1.1).status == "infeasible"
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_unstable_matrix_is_never_feasible(seed):
+    rng = np.random.default_rng(seed)
+    a = rng.standard_normal((4, 4))
+    a += (0.1 - np.max(np.linalg.eigvals(a).real)) * np.eye(4)  # spectral abscissa +0.1
+    assert decay_rate_lmi(a, 0.0).status == "infeasible"
+    assert max_decay_rate(a).status == "infeasible"
+
+
+def test_common_lyapunov_function_known_cases():
+    # Two stable matrices that share P = I (both have negative symmetric parts).
+    a1 = np.array([[-1.0, 2.0], [-2.0, -1.0]])
+    a2 = np.array([[-2.0, 0.5], [-0.5, -1.0]])
+    res = max_decay_rate([a1, a2])
+    assert res.feasible
+    # With P = I the common rate is min over the symmetric parts' eigenvalues: 1.0; the
+    # optimum can only be at most the worse single rate (1.0 for both), so it is 1.0.
+    assert res.value == pytest.approx(1.0, rel=1e-3)
+    # Two stable matrices (eigenvalues -1, -1) with no common quadratic Lyapunov
+    # function: their midpoint [[-1, 5], [5, -1]] has eigenvalue -1 + 5 = 4 > 0.
+    b1 = np.array([[-1.0, 0.0], [10.0, -1.0]])
+    b2 = np.array([[-1.0, 10.0], [0.0, -1.0]])
+    mid = 0.5 * (b1 + b2)
+    assert np.max(np.linalg.eigvals(b1).real) < 0 and np.max(np.linalg.eigvals(b2).real) < 0
+    assert np.max(np.linalg.eigvals(mid).real) > 0  # so no common P can exist
+    assert decay_rate_lmi([b1, b2], 0.0).status == "infeasible"
+
+
+def test_a_certificate_that_fails_verification_is_unverified():
+    # A tolerance of 1e6 ||P|| on P's smallest eigenvalue makes any certificate fail:
+    # the path that turns a solver's "optimal" into "unverified" is exercised without
+    # faking the solver.
+    res = decay_rate_lmi(np.array([[-1.0]]), 0.5, tol=1e6)
+    assert res.status == "unverified"
+    assert res.certificate is not None
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_hinf_bound_agrees_with_python_control(seed):
+    rng = np.random.default_rng(100 + seed)
+    n, m, p = 4, 2, 2
+    a = rng.standard_normal((n, n))
+    a -= (np.max(np.linalg.eigvals(a).real) + 0.2 + rng.uniform()) * np.eye(n)
+    b, c = rng.standard_normal((n, m)), rng.standard_normal((p, n))
+    d = 0.1 * rng.standard_normal((p, m))
+    res = hinf_bound_lmi(a, b, c, d)
+    assert res.feasible
+    # Independent: python-control's H-infinity norm (slycot ab13dd); the issue asks 1 %.
+    assert res.value == pytest.approx(control.norm(control.ss(a, b, c, d), p="inf"), rel=0.01)
+
+
+def test_hinf_bound_of_an_unstable_system_is_infeasible():
+    res = hinf_bound_lmi(np.array([[0.5]]), np.array([[1.0]]), np.array([[1.0]]))
+    assert res.status == "infeasible" and res.value is None
+
+
+def test_surface_decay_of_the_paper_gains():
+    design = ControllerDesign()
+    a = surface_matrix(design)
+    # Closed form: roots of 2 s^2 + 110 s + 10, the slow one -0.0910599.
+    slow = max(np.roots([2.0, 110.0, 10.0]).real)
+    assert max(np.linalg.eigvals(a).real) == pytest.approx(slow, rel=1e-12)
+    res = surface_decay_check(design, 0.05)
+    assert res.feasible
+    assert res.value == pytest.approx(-slow, rel=1e-3)
+    unreachable = surface_decay_check(design, 1e4)
+    assert unreachable.status == "infeasible"
+
+
+def test_switching_gain_margin_closed_form():
+    design = ControllerDesign(kind="nbpidgsmc")
+    res = switching_gain_check(design, (30.0, 30.0), approximation_bound=5.0)
+    # Corrected condition rho > 2 (||d|| + eps_b): 2 (30 sqrt 2 + 5) = 94.85 < 100.
+    assert res.feasible
+    assert res.value == pytest.approx(100.0 - 2 * (30 * np.sqrt(2) + 5.0), rel=1e-6)
+    tight = switching_gain_check(design, (40.0, 40.0))
+    assert tight.status == "infeasible"  # 2 * 40 sqrt 2 = 113 > 100
+
+
+def test_switching_gain_of_the_fuzzy_term_cannot_hold():
+    design = ControllerDesign(kind="nbpidgsmfc")
+    assert fuzzy_reach(design) == 100.0  # normalised basis: max |theta0|
+    res = switching_gain_check(design, (30.0, 30.0))
+    # sigma_b >= reach, so margin = reach - 2 ||E|| - reach = -2 ||E|| (closed form).
+    assert res.status == "infeasible"
+    assert res.value == pytest.approx(-2 * 30 * np.sqrt(2), rel=1e-6)
