@@ -33,6 +33,44 @@ from gyroctl.plant import (
     modal_analysis,
 )
 
+# Names from the controller, simulation and analysis layers load on first use (PEP 562),
+# so that "import gyroctl" and "gyroctl model" do not pay for compiling the laws.
+_LAZY = {
+    "Controller": "gyroctl.laws.design",
+    "ControllerDesign": "gyroctl.laws.design",
+    "global_offset": "gyroctl.laws.design",
+    "Reference": "gyroctl.sources",
+    "Disturbance": "gyroctl.sources",
+    "closed_loop": "gyroctl.systems",
+    "controller_nlsys": "gyroctl.systems",
+    "bpidgsmc": "gyroctl.systems",
+    "nbpidgsmc": "gyroctl.systems",
+    "nbpidgsmfc": "gyroctl.systems",
+    "reference_source": "gyroctl.systems",
+    "disturbance_source": "gyroctl.systems",
+    "simulate": "gyroctl.simulate",
+    "SimulationSettings": "gyroctl.simulate",
+    "ClosedLoopResponse": "gyroctl.simulate",
+    "simulate_batch": "gyroctl.batch",
+    "Scenario": "gyroctl.scenario",
+}
+
+
+def __getattr__(name):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'gyroctl' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
+
+
 __all__ = [
     "PAPER_DIMENSIONLESS",
     "PAPER_PARAMETERS",
@@ -57,4 +95,5 @@ __all__ = [
     "gyroscope_statespace",
     "load_config",
     "modal_analysis",
+    *_LAZY,
 ]
