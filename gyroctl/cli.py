@@ -235,6 +235,30 @@ def _reproduce_with(config, scenario):
     return reproduce(config, scenario=scenario)
 
 
+def _cmd_analyze(args) -> int:
+    import time
+
+    from gyroctl.output import output_folder, write_run_record
+    from gyroctl.studies.analysis import analyze, summary_lines, write_analysis
+
+    start = time.perf_counter()
+    config = load_config(args.config)
+    with output_folder(args.out, force=args.force) as tmp:
+        result = analyze(config)
+        files = write_analysis(result, tmp)
+        st = result.settings
+        write_run_record(tmp, config, "analyze", seed=st.seed, samples=st.samples,
+                         vertices=int(sum(o == "vertex" for o in result.uncertainty.origin)),
+                         boundary_layer=st.boundary_layer, analysis_wall_s=result.seconds)
+    if args.json:
+        print(dumps(result.as_dict()))
+        return ExitCode.OK
+    for line in summary_lines(result):
+        print(line)
+    print(f"analysis: {len(files)} files in {args.out} ({time.perf_counter() - start:.1f} s)")
+    return ExitCode.OK
+
+
 def _cmd_config(args) -> int:
     sys.stdout.write(default_config_text())
     return ExitCode.OK
@@ -269,6 +293,13 @@ def _build_parser() -> _Parser:
     _add_out(p, "reproduction")
     _add_engine(p)
     p.set_defaults(handler=_cmd_reproduce)
+
+    p = sub.add_parser("analyze", help="frequency and robustness analysis of the plant "
+                       "and of the linearised loops, with parameter uncertainty")
+    _add_config(p)
+    _add_out(p, None)
+    _add_json(p)
+    p.set_defaults(handler=_cmd_analyze)
     return parser
 
 

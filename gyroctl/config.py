@@ -274,6 +274,64 @@ SCHEMA: dict[str, Table] = {
                 "time units", check=non_negative),
         ),
     ),
+    "analysis": Table(
+        "analysis",
+        "Frequency analysis of the plant and of the linearised loops (gyroctl analyze). "
+        "Frequencies in rad per time unit; the grid is refined around every lightly "
+        "damped pole (the plant's modes have Q ~ 2000).",
+        (
+            Key("boundary_layer", 1.0, "float", "phi of the linearised switching term rho "
+                "S / phi (simulation uses [controller] boundary_layer)", "surface units",
+                check=positive),
+            Key("omega_min", 1e-2, "float", "lowest frequency of the grid",
+                "rad per time unit", check=positive),
+            Key("omega_max", 1e4, "float", "highest frequency of the grid",
+                "rad per time unit", check=positive),
+            Key("points_per_decade", 50, "int", "points per decade of the log grid", "",
+                check=lambda v: None if v >= 2 else "be >= 2"),
+            Key("resonance_points", 201, "int", "points across each lightly damped pole's "
+                "peak (within resonance_span damping widths)", "",
+                check=lambda v: None if v >= 3 else "be >= 3"),
+            Key("resonance_span", 20.0, "float", "half-width of the dense grid around a "
+                "pole, in damping widths zeta wn", check=positive),
+            Key("damping_threshold", 0.1, "float", "poles with a damping ratio below this "
+                "get a dense grid", check=positive),
+            Key("omega_z_sweep", [0.0, 1.0, 21.0], "vector", "pole migration: [min, max, "
+                "count] of the dimensionless rate omega_z (count an integer >= 2)",
+                length=3),
+        ),
+    ),
+    "uncertainty": Table(
+        "uncertainty",
+        "Uncertain plant for gyroctl analyze: a box around the gyroscope, sampled at "
+        "seeded random points and at its vertices; the controllers keep the nominal "
+        "model. Relative half-widths r give each entry the range [p (1 - r), p (1 + r)].",
+        (
+            Key("k_xx", 0.05, "float", "relative half-width of the stiffness entry "
+                "omega_x^2 (k_xx)", check=lambda v: None if 0 <= v < 1 else
+                "be >= 0 and < 1"),
+            Key("k_yy", 0.05, "float", "relative half-width of omega_y^2 (k_yy)",
+                check=lambda v: None if 0 <= v < 1 else "be >= 0 and < 1"),
+            Key("k_xy", 0.05, "float", "relative half-width of the coupling stiffness "
+                "omega_xy (k_xy)", check=lambda v: None if 0 <= v < 1 else
+                "be >= 0 and < 1"),
+            Key("d_xx", 0.2, "float", "relative half-width of the damping d_xx",
+                check=lambda v: None if 0 <= v < 1 else "be >= 0 and < 1"),
+            Key("d_yy", 0.2, "float", "relative half-width of the damping d_yy",
+                check=lambda v: None if 0 <= v < 1 else "be >= 0 and < 1"),
+            Key("d_xy", 0.2, "float", "relative half-width of the coupling damping d_xy",
+                check=lambda v: None if 0 <= v < 1 else "be >= 0 and < 1"),
+            Key("omega_z", [0.05, 0.15], "vector", "absolute range [min, max] of the "
+                "dimensionless rate omega_z (paper: 0.1)", length=2),
+            Key("samples", 200, "int", "number of seeded uniform random points (the 2^m "
+                "vertices come on top)", "", check=non_negative),
+            Key("seed", 0, "int", "seed of the random points (numpy SeedSequence)", "",
+                check=non_negative),
+            Key("points_per_decade", 8, "int", "log grid density of each sample's disk "
+                "margin (refined around its minimum and the closed loop's lightly damped "
+                "poles)", "", check=lambda v: None if v >= 2 else "be >= 2"),
+        ),
+    ),
 }
 """The whole config schema, table by table, in the order ``gyroctl config`` prints."""
 

@@ -255,3 +255,188 @@ def plot_fuzzy_parameters(resp, *, title: str | None = None):
         ax.legend(fontsize=7, loc="center right")
     axes[-1].set_xlabel("t [dimensionless]")
     return fig
+
+
+# -- frequency analysis (gyroctl analyze) ------------------------------------------------
+
+__all__ += [
+    "plot_disk_margins",
+    "plot_margin_distributions",
+    "plot_plant_bode",
+    "plot_pole_migration",
+    "plot_singular_values",
+]
+
+
+def plot_plant_bode(response, *, title: str = "Gyroscope u -> q (resonance-aware grid)"):
+    """Bode plot of the plant's 2x2 ``u -> q``, drawn by :func:`control.bode_plot`.
+
+    Parameters
+    ----------
+    response : control.FrequencyResponseData
+        The plant's response on a resonance-aware grid
+        (:attr:`gyroctl.linear.PlantAnalysis.response`); frequencies in rad per time
+        unit.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import control
+
+    plt.figure(figsize=(9.0, 6.5))  # bode_plot draws into the current (empty) figure
+    cplt = control.bode_plot(response, title=title)
+    for ax in cplt.axes[-1, :]:
+        ax.set_xlabel("omega [rad per time unit]")
+    return cplt.figure
+
+
+def plot_singular_values(plant, loops, *, title: str = "Singular values"):
+    """Singular values of the plant, and ``sigma_max`` of ``S`` and ``T`` of each loop.
+
+    Parameters
+    ----------
+    plant : gyroctl.linear.PlantAnalysis
+        Gives ``omega`` [rad per time unit] and ``singular_values`` [-].
+    loops : dict
+        Kind -> :class:`gyroctl.linear.LoopAnalysis`.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, axes = plt.subplots(1, 2, figsize=(10.0, 4.0), layout="constrained")
+    fig.suptitle(title, fontsize=11)
+    ax = axes[0]
+    for k, sv in enumerate(plant.singular_values):
+        ax.loglog(plant.omega, sv, lw=0.9, label=f"sigma_{k + 1}(G)")
+    ax.set_title("plant u -> q", fontsize=9)
+    ax.set_xlabel("omega [rad per time unit]")
+    ax.set_ylabel("singular value [-]")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    ax = axes[1]
+    for kind, a in loops.items():
+        line, = ax.loglog(a.omega, a.sensitivity, lw=0.9,
+                          label=f"S, {_label(kind)}" + ("" if a.stable else " (unstable)"))
+        ax.loglog(a.omega, a.complementary_sensitivity, lw=0.9, ls="--",
+                  color=line.get_color(), label=f"T, {_label(kind)}")
+    ax.axhline(1 / np.sqrt(2), color="k", lw=0.6, ls=":", label="-3 dB")
+    ax.set_title("sigma_max of S = (I + L)^-1 and T = I - S (plant input)", fontsize=9)
+    ax.set_xlabel("omega [rad per time unit]")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def plot_disk_margins(loops, *, title: str = "Disk margin (balanced) against frequency"):
+    """The MIMO disk margin ``alpha(omega)`` of each stable loop.
+
+    Parameters
+    ----------
+    loops : dict
+        Kind -> :class:`gyroctl.linear.LoopAnalysis`; an unstable loop has no margin
+        and is named in the legend only.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, ax = plt.subplots(figsize=(7.5, 4.0), layout="constrained")
+    fig.suptitle(title, fontsize=11)
+    for kind, a in loops.items():
+        if a.disk is None:
+            ax.plot([], [], " ", label=f"{_label(kind)}: unstable, no margin")
+            continue
+        line, = ax.semilogx(a.disk.omega, a.disk.alphas, lw=0.9,
+                            label=f"{_label(kind)}: alpha = {a.disk.alpha:.3g}")
+        ax.plot(a.disk.frequency, a.disk.alpha, "o", color=line.get_color(), ms=4)
+    ax.set_xlabel("omega [rad per time unit]")
+    ax.set_ylabel("disk margin alpha [-]")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def plot_pole_migration(migration, *, title: str = "Plant poles against omega_z"):
+    """How the plant's poles move with the angular rate: loci and natural frequencies.
+
+    Parameters
+    ----------
+    migration : dict
+        From :func:`gyroctl.linear.pole_migration`.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    rates = np.asarray(migration["omega_z"], dtype=float)
+    poles = np.asarray(migration["poles"], dtype=float)  # (rates, 4, 2), sorted by Im
+    fig, axes = plt.subplots(1, 3, figsize=(12.0, 3.8), layout="constrained")
+    fig.suptitle(title, fontsize=11)
+    # Sorted by imaginary part, columns 2 and 3 are the two upper-half-plane poles.
+    for ax, col, name in ((axes[0], 2, "lower mode"), (axes[1], 3, "upper mode")):
+        sc = ax.scatter(poles[:, col, 0], poles[:, col, 1], c=rates, s=14, cmap="viridis")
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel("Re p [rad per time unit]")
+        ax.grid(alpha=0.3)
+        ax.ticklabel_format(useOffset=False)
+    axes[0].set_ylabel("Im p [rad per time unit]")
+    fig.colorbar(sc, ax=axes[1], label="omega_z [-]")
+    ax = axes[2]
+    for name in ("drive", "sense"):
+        ax.plot(rates, migration[name]["natural_frequency"], "o-", ms=3, lw=0.9,
+                label=name)
+    ax.set_xlabel("omega_z [-]")
+    ax.set_ylabel("natural frequency [rad per time unit]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def plot_margin_distributions(result, *, title: str | None = None):
+    """Histograms of the disk margin and of ``||e/d||_inf`` over the uncertain samples.
+
+    Parameters
+    ----------
+    result : gyroctl.uncertainty.UncertaintyResult
+        The sampled loops; unstable samples have no margin and are counted in the
+        panel titles.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    kinds = result.kinds
+    fig, axes = plt.subplots(2, len(kinds), figsize=(3.6 * len(kinds), 5.2),
+                             layout="constrained", squeeze=False)
+    fig.suptitle(title or f"Over {result.count} sampled plants (random and vertices)",
+                 fontsize=11)
+    for col, kind in enumerate(kinds):
+        ok = result.stable[kind]
+        axes[0, col].set_title(f"{_label(kind)}: {int((~ok).sum())} unstable", fontsize=9)
+        for row, values, xlabel in ((0, result.disk_margin[kind][ok], "disk margin [-]"),
+                                    (1, result.hinf_d_to_e[kind][ok], "||e / d||_inf [-]")):
+            ax = axes[row, col]
+            if values.size:
+                ax.hist(values, bins=25, color=f"C{col}", alpha=0.8)
+                ax.ticklabel_format(axis="x", style="sci", scilimits=(-3, 4),
+                                    useOffset=False)
+            else:
+                ax.text(0.5, 0.5, "no stable sample", ha="center", va="center",
+                        transform=ax.transAxes)
+            ax.set_xlabel(xlabel)
+            ax.grid(alpha=0.3)
+        axes[0, col].set_ylabel("samples")
+        axes[1, col].set_ylabel("samples")
+    return fig

@@ -1,0 +1,260 @@
+"""The ``analyze`` study: the plant, the paper's three linearised loops, uncertainty.
+
+:func:`analyze` reads the ``[gyroscope]``, ``[controller]``, ``[analysis]`` and
+``[uncertainty]`` tables and computes
+
+* the plant's frequency figures (:func:`gyroctl.linear.analyse_plant`): Bode data of
+  the 2x2 ``u -> q``, singular values, H-infinity norm, coupling, pole migration
+  with ``omega_z``;
+* for each of BPIDGSMC, NBPIDGSMC and NBPIDGSMFC with the configured gains, the
+  linearised loop's poles, margins and norms (:func:`gyroctl.linear.analyse_loop`);
+* the loops over the uncertain box (:func:`gyroctl.uncertainty.evaluate_uncertainty`).
+
+:func:`write_analysis` writes the figures, ``analysis.json`` and ``samples.csv``.
+An unstable loop is a finding (``stable: false``, ``null`` margins), not an error.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from gyroctl.config import Config, load_config
+from gyroctl.errors import ConfigError, ParameterError
+from gyroctl.jsonio import write_json
+from gyroctl.laws.design import KINDS, ControllerDesign
+from gyroctl.linear import (
+    GridSettings,
+    LoopAnalysis,
+    PlantAnalysis,
+    analyse_loop,
+    analyse_plant,
+    linear_loop,
+)
+from gyroctl.output import write_csv
+from gyroctl.uncertainty import RELATIVE_ENTRIES, UncertainBox, UncertaintyResult
+from gyroctl.uncertainty import evaluate_uncertainty as _evaluate
+
+__all__ = ["Analysis", "AnalysisSettings", "analyze", "summary_lines", "write_analysis"]
+
+_GRID_KEYS = ("omega_min", "omega_max", "points_per_decade", "resonance_points",
+              "resonance_span", "damping_threshold")
+
+
+@dataclass(frozen=True)
+class AnalysisSettings:
+    """What ``[analysis]`` and ``[uncertainty]`` ask for, validated.
+
+    Attributes
+    ----------
+    design : ControllerDesign
+        The ``[controller]`` gains and the nominal model (its ``kind`` is replaced by
+        each of the three).
+    boundary_layer : float
+        ``phi`` of the linearised switching term [surface units].
+    grid : GridSettings
+        The frequency grid.
+    omega_z_sweep : numpy.ndarray
+        Rates of the pole migration [-].
+    box : UncertainBox
+        The uncertain plant.
+    samples, seed, points_per_decade : int
+        Random points, their seed, the sample grid density [-].
+    """
+
+    design: ControllerDesign
+    boundary_layer: float
+    grid: GridSettings
+    omega_z_sweep: np.ndarray
+    box: UncertainBox
+    samples: int
+    seed: int
+    points_per_decade: int
+
+    @classmethod
+    def from_config(cls, config: Config) -> AnalysisSettings:
+        """Build from a validated config, reporting rejected values as config errors.
+
+        Parameters
+        ----------
+        config : Config
+            From :func:`~gyroctl.config.load_config`.
+
+        Returns
+        -------
+        AnalysisSettings
+
+        Raises
+        ------
+        ConfigError
+            Naming ``table.key`` and the value.
+        """
+        from gyroctl.scenario import Scenario
+
+        source = str(config.path) if config.path else "config"
+        design = Scenario.from_config(config).design  # validates [controller] et al.
+        an = config.table("analysis")
+        unc = config.table("uncertainty")
+
+        def fail(key, value, reason):
+            return ConfigError(f"{source}: {key} = {value!r}: must {reason}")
+
+        try:
+            grid = GridSettings(**{k: an[k] for k in _GRID_KEYS})
+        except ParameterError as exc:
+            raise fail(f"analysis.{exc.field}", exc.value, exc.reason) from None
+        lo, hi, count = an["omega_z_sweep"]
+        if not (count == int(count) and count >= 2):
+            raise fail("analysis.omega_z_sweep", an["omega_z_sweep"],
+                       "be [min, max, count] with count an integer >= 2")
+        if lo > hi:
+            raise fail("analysis.omega_z_sweep", an["omega_z_sweep"],
+                       "be [min, max, count] with min <= max")
+        try:
+            box = UncertainBox(nominal=design.model, omega_z=tuple(unc["omega_z"]),
+                               **{k: unc[k] for k in RELATIVE_ENTRIES})
+        except ParameterError as exc:
+            raise fail(f"uncertainty.{exc.field}", exc.value, exc.reason) from None
+        return cls(design, an["boundary_layer"], grid, np.linspace(lo, hi, int(count)),
+                   box, unc["samples"], unc["seed"], unc["points_per_decade"])
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """Everything ``gyroctl analyze`` computes.
+
+    Attributes
+    ----------
+    settings : AnalysisSettings
+        What was asked.
+    plant : PlantAnalysis
+        The plant's figures.
+    loops : dict
+        Kind -> :class:`~gyroctl.linear.LoopAnalysis` of the nominal loop.
+    uncertainty : UncertaintyResult
+        The loops over the box.
+    seconds : float
+        Wall time of the computation [s].
+    """
+
+    settings: AnalysisSettings
+    plant: PlantAnalysis
+    loops: dict[str, LoopAnalysis]
+    uncertainty: UncertaintyResult
+    seconds: float
+
+    def as_dict(self) -> dict:
+        """The content of ``analysis.json`` (strict JSON after :mod:`gyroctl.jsonio`)."""
+        st = self.settings
+        return {
+            "units": "dimensionless: time t* = omega0 t, frequencies in rad per time unit "
+                     "(keys ending in _hz, _s are SI)",
+            "plant": self.plant.as_dict(),
+            "loops": {k: a.as_dict() for k, a in self.loops.items()},
+            "uncertainty": self.uncertainty.as_dict(),
+            "settings": {
+                "boundary_layer": st.boundary_layer,
+                "grid": st.grid.as_kwargs(),
+                "omega_z_sweep": st.omega_z_sweep.tolist(),
+                "uncertainty_points_per_decade": st.points_per_decade,
+            },
+            "analysis_wall_s": self.seconds,
+        }
+
+
+def analyze(config: Config | None = None) -> Analysis:
+    """Run the whole analysis for a configuration.
+
+    Parameters
+    ----------
+    config : Config, optional
+        Default: the built-in defaults.
+
+    Returns
+    -------
+    Analysis
+    """
+    start = time.perf_counter()
+    config = config or load_config()
+    st = AnalysisSettings.from_config(config)
+    plant = analyse_plant(st.design.model, grid=st.grid, omega_z_sweep=st.omega_z_sweep)
+    loops = {}
+    for kind in KINDS:
+        loop = linear_loop(st.design.replace(kind=kind), boundary_layer=st.boundary_layer)
+        loops[kind] = analyse_loop(loop, grid=st.grid)
+    unc = _evaluate(st.design, st.box, samples=st.samples, seed=st.seed,
+                    boundary_layer=st.boundary_layer, grid=st.grid,
+                    points_per_decade=st.points_per_decade)
+    return Analysis(st, plant, loops, unc, time.perf_counter() - start)
+
+
+def write_analysis(analysis: Analysis, folder: Path) -> list[Path]:
+    """Write the figures, ``analysis.json`` and ``samples.csv`` into a folder.
+
+    Parameters
+    ----------
+    analysis : Analysis
+        From :func:`analyze`.
+    folder : pathlib.Path
+        An existing folder (the temporary one of :func:`gyroctl.output.output_folder`).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+    """
+    from gyroctl import plotting as pl
+
+    folder = Path(folder)
+    files = [
+        pl.save(pl.plot_plant_bode(analysis.plant.response), folder / "plant_bode.png"),
+        pl.save(pl.plot_singular_values(analysis.plant, analysis.loops),
+                folder / "singular_values.png"),
+        pl.save(pl.plot_disk_margins(analysis.loops), folder / "disk_margins.png"),
+        pl.save(pl.plot_pole_migration(analysis.plant.pole_migration),
+                folder / "pole_migration.png"),
+        pl.save(pl.plot_margin_distributions(analysis.uncertainty),
+                folder / "margin_distributions.png"),
+    ]
+    header, cols = analysis.uncertainty.table()
+    files.append(write_csv(folder / "samples.csv", header, cols))
+    files.append(write_json(folder / "analysis.json", analysis.as_dict()))
+    return files
+
+
+def summary_lines(analysis: Analysis) -> list[str]:
+    """A few lines for the terminal: plant norm, each loop, the uncertainty verdict.
+
+    Parameters
+    ----------
+    analysis : Analysis
+        From :func:`analyze`.
+
+    Returns
+    -------
+    list of str
+    """
+    def fmt(v, spec=".4g"):
+        return "null" if v is None or (isinstance(v, float) and not math.isfinite(v)) \
+            else format(v, spec)
+
+    lines = [f"plant: H-infinity norm u -> q {fmt(analysis.plant.hinf_norm)} "
+             f"({analysis.plant.omega.size} grid points)"]
+    for kind, a in analysis.loops.items():
+        d = a.as_dict()
+        lines.append(
+            f"  {kind:<11} stable: {str(d['stable']).lower():<5} disk margin "
+            f"{fmt(d['disk_margin'])} ({fmt(d['disk_gain_margin_db'], '.3g')} dB, "
+            f"{fmt(d['disk_phase_margin_deg'], '.3g')} deg), |e/d|inf "
+            f"{fmt(d['hinf_d_to_e'])}")
+    u = analysis.uncertainty
+    w = u.worst_case()
+    lines.append(f"uncertainty: {u.count} plants, robustly stable (sampled): "
+                 f"{str(u.robustly_stable_sampled).lower()}; worst: {w['loop']} disk "
+                 f"margin {fmt(w['disk_margin'])} ({w['origin']} {w['index']})")
+    return lines
+
