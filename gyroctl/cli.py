@@ -264,6 +264,62 @@ def _cmd_config(args) -> int:
     return ExitCode.OK
 
 
+def _cmd_check_gains(args) -> int:
+    from gyroctl.gains import run_checks
+
+    config = load_config(args.config)
+    report = run_checks(config)
+    statuses = [c.status for c in report.checks]
+    if args.json:
+        print(dumps(report.as_dict()))
+    else:
+        print(f"{'check':<18} {'status':<13} {'value':>12}  solver    detail")
+        for c in report.checks:
+            value = "-" if c.value is None else f"{c.value:.6g}"
+            print(f"{c.name:<18} {c.status:<13} {value:>12}  {c.solver or '-':<9} "
+                  f"{c.message}")
+        print(f"all feasible: {'yes' if report.feasible else 'no'} "
+              f"({report.seconds:.2f} s)")
+    if "solver_error" in statuses:
+        return ExitCode.NUMERICAL_FAILURE
+    return ExitCode.OK if report.feasible else ExitCode.NEGATIVE
+
+
+def _cmd_gain_map(args) -> int:
+    import numpy as np
+
+    from gyroctl import plotting
+    from gyroctl.gains import gain_map, gain_settings
+    from gyroctl.output import output_folder, write_run_record
+    from gyroctl.scenario import Scenario
+    from gyroctl.studies.analysis import AnalysisSettings
+
+    config = load_config(args.config)
+    scenario = Scenario.from_config(config)
+    analysis = AnalysisSettings.from_config(config)
+    settings = gain_settings(config, scenario)
+    m = config.table("lmi.map")
+    nx, ny = (int(v) for v in m["resolution"])
+    gmap = gain_map(scenario.design, m["x_gain"], np.linspace(*m["x_range"], nx),
+                    m["y_gain"], np.linspace(*m["y_range"], ny),
+                    decay_rate=settings.decay_rate, boundary_layer=analysis.boundary_layer)
+    with output_folder(args.out, force=args.force) as tmp:
+        with (tmp / "gain_map.csv").open("w", encoding="utf-8") as fh:
+            fh.write(f"{m['x_gain']},{m['y_gain']},status,surface_decay_rate,hinf_bound\n")
+            for x, y, status, rate, bound in gmap.rows():
+                cells = [repr(float(x)), repr(float(y)), status,
+                         "" if not np.isfinite(rate) else repr(float(rate)),
+                         "" if not np.isfinite(bound) else repr(float(bound))]
+                fh.write(",".join(cells) + "\n")
+        plotting.save(plotting.plot_gain_map(gmap, decay_rate=settings.decay_rate),
+                      tmp / "gain_map.png")
+        write_run_record(tmp, config, "gain-map", map_wall_s=gmap.seconds)
+    feasible = int(np.sum(gmap.status == "feasible"))
+    print(f"gain map {m['x_gain']} x {m['y_gain']}: {feasible} of {gmap.status.size} "
+          f"points feasible ({gmap.seconds:.1f} s); wrote {args.out}")
+    return ExitCode.OK
+
+
 def _build_parser() -> _Parser:
     parser = _Parser(
         prog="gyroctl",
@@ -300,6 +356,16 @@ def _build_parser() -> _Parser:
     _add_out(p, None)
     _add_json(p)
     p.set_defaults(handler=_cmd_analyze)
+
+    p = sub.add_parser("check-gains", help="LMI feasibility checks of the configured gains")
+    _add_config(p)
+    _add_json(p)
+    p.set_defaults(handler=_cmd_check_gains)
+
+    p = sub.add_parser("gain-map", help="feasible region over two gains ([lmi.map])")
+    _add_config(p)
+    _add_out(p, None)
+    p.set_defaults(handler=_cmd_gain_map)
     return parser
 
 

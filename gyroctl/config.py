@@ -153,6 +153,8 @@ _DIMENSIONLESS_DOCS = {
     "omega_z": "Omega_z / omega0",
 }
 
+_MAP_GAINS = ("c1", "lambda1", "lambda2", "k", "rho", "delta", "boundary_layer", "F", "gamma")
+
 SCHEMA: dict[str, Table] = {
     "gyroscope": Table(
         "gyroscope",
@@ -330,6 +332,41 @@ SCHEMA: dict[str, Table] = {
             Key("points_per_decade", 8, "int", "log grid density of each sample's disk "
                 "margin (refined around its minimum and the closed loop's lightly damped "
                 "poles)", "", check=lambda v: None if v >= 2 else "be >= 2"),
+        ),
+    ),
+    "lmi": Table(
+        "lmi",
+        "Gain feasibility checks (gyroctl check-gains), each a small cvxpy problem with a "
+        "verified certificate (Clarabel, SCS as fallback).",
+        (
+            Key("decay_rate", 0.05, "float", "required decay rate of the surface dynamics; "
+                "below the paper's slow surface pole (-0.091), and exp(-0.05 t) still "
+                "falls to 1/e within the 20-unit horizon", "1/time unit",
+                check=non_negative),
+            Key("disturbance_bound", [-1.0, -1.0], "pair", "bound of |d_i| per axis; "
+                "negative: from [disturbance] (3 x std for gaussian, a 3-sigma bound; "
+                "exact otherwise)", "force units"),
+            Key("approximation_bound", 0.0, "float", "eps_b, bound of the RBF "
+                "approximation error (the paper: 'arbitrarily small')", "force units",
+                check=non_negative),
+            Key("fuzzy_bound", 0.0, "float", "sigma_b, bound of the fuzzy approximation "
+                "error (at least the fuzzy term's reach is used: see the docs)",
+                "force units", check=non_negative),
+        ),
+    ),
+    "lmi.map": Table(
+        "lmi.map",
+        "Gain map (gyroctl gain-map): the checks over a grid of two [controller] gains.",
+        (
+            Key("x_gain", "lambda1", "str", "first gain ([controller] key)", "",
+                choices=_MAP_GAINS),
+            Key("x_range", [20.0, 300.0], "pair", "[min, max] of the first gain"),
+            Key("y_gain", "lambda2", "str", "second gain ([controller] key)", "",
+                choices=_MAP_GAINS),
+            Key("y_range", [1.0, 60.0], "pair", "[min, max] of the second gain"),
+            Key("resolution", [11, 11], "pair", "grid points along x and y (integers >= 2)",
+                "", check=lambda v: None if v >= 2 and v == int(v) else
+                "be integers >= 2"),
         ),
     ),
 }

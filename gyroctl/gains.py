@@ -6,9 +6,9 @@ problem whose certificate is verified (:mod:`gyroctl.lmi`).
   6; state ``[int(e), e]``), are exponentially stable with decay rate at least
   ``decay_rate`` (Lyapunov LMI); ``value`` is the largest certified decay rate.
 * ``robust_stability``: the linearised closed loop (:mod:`gyroctl.linear`) at every
-  vertex of the ``[uncertainty]`` box has a *common* quadratic Lyapunov function
-  with decay rate at least ``decay_rate``: sufficient for stability over the box,
-  not necessary; ``value`` is the largest certified common decay rate.
+  vertex of the ``[uncertainty]`` box has a *common* quadratic Lyapunov function:
+  sufficient for stability over the box, not necessary; ``value`` is the largest
+  certified common decay rate.
 * ``hinf_bound``: an H-infinity bound from ``d`` to ``e`` of the nominal linearised
   loop by the bounded real lemma; ``value`` is the bound.
 * ``switching_gain``: with the corrected derivation (docs, "Theory and departures"),
@@ -31,7 +31,14 @@ from gyroctl.lmi import SOLVERS, CheckResult, _solve, decay_rate_lmi, max_decay_
 __all__ = [
     "CHECK_NAMES",
     "GainCheckSettings",
+    "GainMap",
+    "GainReport",
     "fuzzy_reach",
+    "gain_map",
+    "gain_settings",
+    "hinf_bound_check",
+    "robust_stability_check",
+    "run_checks",
     "surface_decay_check",
     "surface_matrix",
     "switching_gain_check",
@@ -212,3 +219,311 @@ def switching_gain_check(
         note += "; sigma_b >= the fuzzy reach for any continuous fuzzy basis"
     return CheckResult("switching_gain", status_out, margin, None, solver, note)
 
+
+
+def _vertex_loops(design: ControllerDesign, box, boundary_layer: float):
+    from gyroctl.linear import linear_loop
+
+    return [linear_loop(design, box.parameters(v), boundary_layer=boundary_layer)
+            for v in box.vertices()]
+
+
+def robust_stability_check(
+    design: ControllerDesign,
+    box,
+    *,
+    boundary_layer: float = 1.0,
+    solvers: Sequence[str] = SOLVERS,
+) -> CheckResult:
+    """Check ``robust_stability``: a common quadratic Lyapunov function over the box.
+
+    The linearised loop (:func:`gyroctl.linear.linear_loop`, the controller on the
+    nominal model) is built at every vertex of ``box``; one ``P`` with
+    ``A_v' P + P A_v + 2 alpha P < 0`` for every vertex ``A_v`` certifies exponential
+    stability at rate ``alpha`` of every loop in the convex hull of the vertex
+    matrices, which contains the whole box because the loop matrix is affine in the
+    plant entries (``omega_z`` enters ``M`` linearly). Sufficient, not necessary: a
+    box can be robustly stable without a common quadratic function.
+
+    Parameters
+    ----------
+    design : ControllerDesign
+        The controller (nominal model in ``design.model``).
+    box : gyroctl.uncertainty.UncertainBox
+        The uncertain plant.
+    boundary_layer : float, optional
+        ``phi`` of the linearised switching term [surface units].
+    solvers : sequence of str, optional
+        Solvers to try.
+
+    Returns
+    -------
+    CheckResult
+        ``feasible`` when a verified common ``P`` exists (``alpha = 0``); ``value`` the
+        largest certified common decay rate [1 per time unit].
+    """
+    loops = _vertex_loops(design, box, boundary_layer)
+    mats = [loop.closed_loop.A for loop in loops]
+    unstable = sum(not loop.stable for loop in loops)
+    if unstable:
+        return CheckResult("robust_stability", "infeasible", None, None, None,
+                           f"{unstable} of {len(loops)} vertex loops are unstable: no "
+                           "Lyapunov function can exist")
+    # Three significant digits are plenty for a certified rate; each bisection step is
+    # an LMI with one block per vertex.
+    best = max_decay_rate(mats, name="robust_stability", rel_tol=1e-3, solvers=solvers)
+    if not best.feasible:
+        return CheckResult("robust_stability", best.status, None, best.certificate,
+                           best.solver, f"no common quadratic Lyapunov function over "
+                           f"{len(mats)} vertices ({best.message}); sufficient, not "
+                           "necessary: the box may still be stable")
+    slowest = min(-float(np.max(np.linalg.eigvals(a).real)) for a in mats)
+    return CheckResult("robust_stability", "feasible", best.value, best.certificate,
+                       best.solver, f"common P over {len(mats)} vertices, certified decay "
+                       f"rate {best.value:.4g} (slowest vertex pole {-slowest:.4g}); "
+                       "sufficient, not necessary")
+
+
+def hinf_bound_check(
+    design: ControllerDesign,
+    plant=None,
+    *,
+    boundary_layer: float = 1.0,
+    solvers: Sequence[str] = SOLVERS,
+) -> CheckResult:
+    """Check ``hinf_bound``: an H-infinity bound from ``d`` to ``e`` (bounded real lemma).
+
+    Parameters
+    ----------
+    design : ControllerDesign
+        The controller.
+    plant : DimensionlessParameters, optional
+        The plant (default: the nominal model).
+    boundary_layer : float, optional
+        ``phi`` of the linearised switching term [surface units].
+    solvers : sequence of str, optional
+        Solvers to try.
+
+    Returns
+    -------
+    CheckResult
+        ``value`` the certified bound [position per force unit] (equal to the norm at
+        the optimum); ``"infeasible"`` for an unstable loop.
+    """
+    from gyroctl.linear import linear_loop
+    from gyroctl.lmi import hinf_bound_lmi
+
+    loop = linear_loop(design, plant, boundary_layer=boundary_layer)
+    sys_ = loop.disturbance_to_error()
+    # The norm is of order 1e-4 (positions per unit force): scale the output so that
+    # the LMI's entries are of order one, and scale the bound back.
+    scale = 1.0 / max(float(np.max(np.abs(sys_.C))), 1e-300)
+    res = hinf_bound_lmi(sys_.A, sys_.B, sys_.C * scale, sys_.D * scale, name="hinf_bound",
+                         solvers=solvers)
+    if not res.feasible:
+        return res
+    return CheckResult("hinf_bound", "feasible", res.value / scale, res.certificate,
+                       res.solver, res.message)
+
+
+@dataclass(frozen=True)
+class GainReport:
+    """All four checks for one configuration.
+
+    Attributes
+    ----------
+    checks : list of CheckResult
+        In :data:`CHECK_NAMES` order.
+    seconds : float
+        Wall time [s].
+    """
+
+    checks: list[CheckResult]
+    seconds: float
+
+    @property
+    def feasible(self) -> bool:
+        """Whether every check is feasible."""
+        return all(c.feasible for c in self.checks)
+
+    def as_dict(self) -> dict:
+        """The JSON of ``gyroctl check-gains --json``."""
+        return {"feasible": self.feasible,
+                "checks": [{k: c.as_dict()[k] for k in ("name", "status", "value", "solver",
+                                                         "message")} for c in self.checks]}
+
+
+def run_checks(config, *, solvers: Sequence[str] = SOLVERS) -> GainReport:
+    """Run the four checks for a validated config.
+
+    Parameters
+    ----------
+    config : gyroctl.config.Config
+        The configuration (``[controller]``, ``[uncertainty]``, ``[analysis]``
+        ``boundary_layer``, ``[disturbance]``, ``[lmi]``).
+    solvers : sequence of str, optional
+        Solvers to try.
+
+    Returns
+    -------
+    GainReport
+    """
+    import time
+
+    from gyroctl.scenario import Scenario
+    from gyroctl.studies.analysis import AnalysisSettings
+
+    start = time.perf_counter()
+    scenario = Scenario.from_config(config)
+    analysis = AnalysisSettings.from_config(config)
+    settings = gain_settings(config, scenario)
+    design = scenario.design
+    phi = analysis.boundary_layer
+    checks = [
+        surface_decay_check(design, settings.decay_rate, solvers=solvers),
+        robust_stability_check(design, analysis.box, boundary_layer=phi, solvers=solvers),
+        hinf_bound_check(design, boundary_layer=phi, solvers=solvers),
+        switching_gain_check(design, settings.disturbance_bound,
+                             approximation_bound=settings.approximation_bound,
+                             fuzzy_bound=settings.fuzzy_bound, solvers=solvers),
+    ]
+    return GainReport(checks, time.perf_counter() - start)
+
+
+def gain_settings(config, scenario) -> GainCheckSettings:
+    """The ``[lmi]`` settings, with the disturbance bound resolved.
+
+    A negative ``disturbance_bound`` entry (the default) takes the bound of the
+    ``[disturbance]`` table: 3 ``std`` for a gaussian (3-sigma), exact otherwise.
+
+    Parameters
+    ----------
+    config : gyroctl.config.Config
+        The configuration.
+    scenario : gyroctl.scenario.Scenario
+        Its scenario (gives the disturbance).
+
+    Returns
+    -------
+    GainCheckSettings
+    """
+    lmi = config.table("lmi")
+    derived = scenario.disturbance.bound()
+    given = lmi["disturbance_bound"]
+    bound = tuple(d if g < 0 else g for g, d in zip(given, derived, strict=True))
+    return GainCheckSettings(decay_rate=lmi["decay_rate"], disturbance_bound=bound,
+                             approximation_bound=lmi["approximation_bound"],
+                             fuzzy_bound=lmi["fuzzy_bound"])
+
+
+_FIELD_OF_KEY = {
+    "c1": "backstepping_gain", "lambda1": "proportional_gain", "lambda2": "integral_gain",
+    "k": "global_decay_rate", "rho": "switching_gain", "delta": "singular_regularisation",
+    "boundary_layer": "boundary_layer", "F": "rbf_learning_rate",
+    "gamma": "fuzzy_learning_rate",
+}
+
+
+@dataclass(frozen=True)
+class GainMap:
+    """The checks over a grid of two gains.
+
+    Attributes
+    ----------
+    x_gain, y_gain : str
+        The ``[controller]`` keys varied.
+    x, y : numpy.ndarray
+        Grid values.
+    status : numpy.ndarray
+        ``(len(y), len(x))`` strings: ``"feasible"`` when ``surface_decay`` and
+        ``hinf_bound`` are both feasible, else the first failing status.
+    surface_decay_rate : numpy.ndarray
+        ``(len(y), len(x))`` largest certified surface decay rate (NaN if none).
+    hinf_bound : numpy.ndarray
+        ``(len(y), len(x))`` certified H-infinity bound d -> e (NaN if none).
+    seconds : float
+        Wall time [s].
+    """
+
+    x_gain: str
+    y_gain: str
+    x: np.ndarray
+    y: np.ndarray
+    status: np.ndarray
+    surface_decay_rate: np.ndarray
+    hinf_bound: np.ndarray
+    seconds: float
+
+    def rows(self):
+        """CSV rows: ``x, y, status, surface_decay_rate, hinf_bound``."""
+        for j, yv in enumerate(self.y):
+            for i, xv in enumerate(self.x):
+                yield (xv, yv, self.status[j, i], self.surface_decay_rate[j, i],
+                       self.hinf_bound[j, i])
+
+
+def gain_map(
+    design: ControllerDesign,
+    x_gain: str,
+    x_values,
+    y_gain: str,
+    y_values,
+    *,
+    decay_rate: float,
+    boundary_layer: float = 1.0,
+    solvers: Sequence[str] = SOLVERS,
+) -> GainMap:
+    """Run ``surface_decay`` and ``hinf_bound`` over a grid of two gains.
+
+    Parameters
+    ----------
+    design : ControllerDesign
+        The base design.
+    x_gain, y_gain : str
+        ``[controller]`` keys (the paper's symbols: ``"lambda1"``, ``"rho"``, ...).
+    x_values, y_values : array_like
+        Grid values of each gain.
+    decay_rate : float
+        Required surface decay rate [1 per time unit].
+    boundary_layer : float, optional
+        ``phi`` of the linearised switching term [surface units].
+    solvers : sequence of str, optional
+        Solvers to try.
+
+    Returns
+    -------
+    GainMap
+    """
+    import time
+
+    from gyroctl.errors import ParameterError
+
+    for key in (x_gain, y_gain):
+        if key not in _FIELD_OF_KEY:
+            raise ParameterError("gain", key, "be one of " + ", ".join(_FIELD_OF_KEY))
+    start = time.perf_counter()
+    xs, ys = np.asarray(x_values, dtype=float), np.asarray(y_values, dtype=float)
+    status = np.empty((ys.size, xs.size), dtype=object)
+    rate = np.full(status.shape, np.nan)
+    bound = np.full(status.shape, np.nan)
+    for j, yv in enumerate(ys):
+        for i, xv in enumerate(xs):
+            try:
+                d = design.replace(**{_FIELD_OF_KEY[x_gain]: float(xv),
+                                      _FIELD_OF_KEY[y_gain]: float(yv)})
+            except ParameterError as exc:
+                status[j, i] = f"invalid ({exc.field})"
+                continue
+            # Three digits of the surface rate are enough for a map.
+            sd = max_decay_rate(surface_matrix(d), name="surface_decay", rel_tol=1e-3,
+                                solvers=solvers)
+            hb = hinf_bound_check(d, boundary_layer=boundary_layer, solvers=solvers)
+            if sd.feasible:
+                rate[j, i] = sd.value
+            if hb.feasible:
+                bound[j, i] = hb.value
+            surface_ok = sd.feasible and sd.value >= decay_rate
+            surface_status = "feasible" if surface_ok else (
+                sd.status if sd.status != "feasible" else "infeasible")
+            status[j, i] = surface_status if surface_status != "feasible" else hb.status
+    return GainMap(x_gain, y_gain, xs, ys, status, rate, bound, time.perf_counter() - start)

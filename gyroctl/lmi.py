@@ -16,9 +16,9 @@ Clarabel is the default solver; SCS is tried only when Clarabel fails.
 
 The LMIs (``P = P'``; ``A`` a state matrix, ``alpha`` a decay rate):
 
-* decay rate ``alpha``: ``P >= I``, ``A' P + P A + 2 alpha P <= -eps I`` (all ``A``
-  of a set for a common Lyapunov function; homogeneous in ``P``, hence ``P >= I``
-  without loss of generality);
+* decay rate ``alpha``: ``P >= I``, ``A' P + P A + 2 (alpha + margin) P <= 0`` (all
+  ``A`` of a set for a common Lyapunov function; homogeneous in ``P``, hence ``P >= I``
+  without loss of generality), verified strictly at ``alpha``;
 * bounded real lemma, for ``||C (sI - A)^-1 B + D||_inf < gamma``:
   ``P >= 0``, ``[[A'P + PA + C'C, PB + C'D], [B'P + D'C, D'D - gamma^2 I]] <= 0``,
   minimising ``gamma^2`` (linear in ``P`` and ``gamma^2``).
@@ -114,12 +114,62 @@ def _min_eig(m: np.ndarray) -> float:
     return float(np.min(np.linalg.eigvalsh((m + m.T) / 2)))
 
 
+class _DecayProblem:
+    """The decay-rate LMI of a set of matrices, compiled once for any rate (DPP).
+
+    The rate is a cvxpy parameter, so a bisection re-solves the same canonicalised
+    problem instead of rebuilding it at every step.
+    """
+
+    def __init__(self, mats, margin, solvers):
+        self.mats = mats
+        self.solvers = solvers
+        n = mats[0].shape[0]
+        self.P = cp.Variable((n, n), symmetric=True)
+        self.rate = cp.Parameter(nonneg=True)
+        eye = np.eye(n)
+        cons = [self.P >> eye]
+        # Strictness as a rate margin: the solver is asked for rate + margin, so that
+        # the verification at rate (strictly negative eigenvalues) holds by 2 margin P
+        # >= 2 margin I, far above the solver's accuracy.
+        cons += [a.T @ self.P + self.P @ a + 2 * (self.rate + margin) * self.P << 0
+                 for a in mats]
+        self.problem = cp.Problem(cp.Minimize(cp.trace(self.P)), cons)
+
+    def solve(self, rate, name, tol) -> CheckResult:
+        self.rate.value = float(rate)
+        solver, status = _solve(self.problem, self.solvers)
+        if solver is None:
+            return CheckResult(name, "solver_error", None, None, None, str(status))
+        if status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE) or self.P.value is None:
+            return CheckResult(name, "infeasible", None, None, solver,
+                               f"no P >= I with A'P + PA + 2 ({rate:g}) P < 0 ({solver})")
+        Pv = np.asarray(self.P.value)
+        Pv = (Pv + Pv.T) / 2
+        scale = max(1.0, float(np.linalg.norm(Pv, 2)))
+        worst = max(_max_eig(a.T @ Pv + Pv @ a + 2 * rate * Pv) for a in self.mats)
+        ok = _min_eig(Pv) > tol * scale and worst < 0.0
+        if not ok:
+            return CheckResult(name, "unverified", None, Pv, solver,
+                               f"{solver} returned {status}, but the certificate fails "
+                               f"(max LMI eigenvalue {worst:.3g}, min eig P "
+                               f"{_min_eig(Pv):.3g})")
+        return CheckResult(name, "feasible", float(rate), Pv, solver,
+                           f"P verified: max LMI eigenvalue {worst:.3g} < 0, "
+                           f"min eig P {_min_eig(Pv):.3g}")
+
+
+def _matrices(matrices):
+    return [np.asarray(a, dtype=float) for a in
+            ([matrices] if np.ndim(matrices) == 2 else matrices)]
+
+
 def decay_rate_lmi(
     matrices: Sequence[np.ndarray] | np.ndarray,
     rate: float,
     *,
     name: str = "decay_rate",
-    margin: float = 1e-7,
+    margin: float = 1e-5,
     tol: float = 1e-9,
     solvers: Sequence[str] = SOLVERS,
 ) -> CheckResult:
@@ -135,52 +185,29 @@ def decay_rate_lmi(
     matrices : array_like or sequence of array_like
         One ``(n, n)`` state matrix or several.
     rate : float
-        Decay rate ``alpha`` [1 per dimensionless time unit].
+        Decay rate ``alpha`` >= 0 [1 per dimensionless time unit].
     name : str, optional
         Name of the check in the result.
     margin : float, optional
-        Strictness: the LMI is ``<= -margin * I``. 1e-7 of the ``P >= I`` scale keeps
-        the strict inequality numerically meaningful without excluding decay rates
-        within solver accuracy of the limit.
+        Strictness, as a decay-rate margin [1 per time unit]: the solver is asked for
+        ``rate + margin`` and the certificate is verified at ``rate``, so its LMI
+        eigenvalues are at most ``-2 margin`` (with ``P >= I``), far from the solver's
+        accuracy. The default 1e-5 makes certified rates conservative by 1e-5, below
+        0.1 % of any rate gyroctl's defaults ask for.
     tol : float, optional
         Verification: ``P``'s smallest eigenvalue must exceed ``tol * ||P||`` (1e-9:
         a few thousand times the rounding of the eigenvalue computation for
         ``n <= 10``), and every LMI's largest eigenvalue must be strictly negative, so
         that the certificate proves the decay rate without any tolerance in its favour.
     solvers : sequence of str, optional
-        Solvers to try, in order.
+        Solvers to try.
 
     Returns
     -------
     CheckResult
         ``value`` is ``rate`` when feasible.
     """
-    mats = [np.asarray(a, dtype=float) for a in
-            ([matrices] if np.ndim(matrices) == 2 else matrices)]
-    n = mats[0].shape[0]
-    P = cp.Variable((n, n), symmetric=True)
-    eye = np.eye(n)
-    cons = [P >> eye]
-    cons += [a.T @ P + P @ a + 2 * rate * P << -margin * eye for a in mats]
-    problem = cp.Problem(cp.Minimize(cp.trace(P)), cons)
-    solver, status = _solve(problem, solvers)
-    if solver is None:
-        return CheckResult(name, "solver_error", None, None, None, str(status))
-    if status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
-        return CheckResult(name, "infeasible", None, None, solver,
-                           f"no P >= I with A'P + PA + 2 ({rate:g}) P < 0 ({solver})")
-    Pv = np.asarray(P.value)
-    Pv = (Pv + Pv.T) / 2
-    scale = max(1.0, float(np.linalg.norm(Pv, 2)))
-    worst = max(_max_eig(a.T @ Pv + Pv @ a + 2 * rate * Pv) for a in mats)
-    ok = _min_eig(Pv) > tol * scale and worst < 0.0
-    if not ok:
-        return CheckResult(name, "unverified", None, Pv, solver,
-                           f"{solver} returned {status}, but the certificate fails "
-                           f"(max LMI eigenvalue {worst:.3g}, min eig P {_min_eig(Pv):.3g})")
-    return CheckResult(name, "feasible", float(rate), Pv, solver,
-                       f"P verified: max LMI eigenvalue {worst:.3g} < 0, "
-                       f"min eig P {_min_eig(Pv):.3g}")
+    return _DecayProblem(_matrices(matrices), margin, solvers).solve(rate, name, tol)
 
 
 def max_decay_rate(
@@ -190,6 +217,8 @@ def max_decay_rate(
     upper: float | None = None,
     rel_tol: float = 1e-4,
     max_iter: int = 60,
+    margin: float = 1e-5,
+    tol: float = 1e-9,
     solvers: Sequence[str] = SOLVERS,
 ) -> CheckResult:
     """The largest decay rate with a verified Lyapunov certificate, by bisection.
@@ -201,13 +230,16 @@ def max_decay_rate(
     name : str, optional
         Name of the check.
     upper : float, optional
-        Upper end of the bisection [1/time unit]; default ``-max Re(eig(A))`` of the
-        first matrix plus a margin (no common certificate can beat any single matrix).
+        Upper end of the bisection [1/time unit]; default the smallest
+        ``-max Re(eig(A))`` over the matrices (no common certificate can beat any
+        single matrix) plus a margin.
     rel_tol : float, optional
         Bisection stops when the bracket is narrower than ``rel_tol * upper`` (1e-4:
         four significant digits, far below what gains are designed to).
     max_iter : int, optional
         Bisection steps at most.
+    margin, tol : float, optional
+        As in :func:`decay_rate_lmi`.
     solvers : sequence of str, optional
         Solvers to try.
 
@@ -217,12 +249,12 @@ def max_decay_rate(
         ``value`` the largest certified rate (the certificate is the one at that
         rate); ``"infeasible"`` when even rate 0 (stability) has no certificate.
     """
-    mats = [np.asarray(a, dtype=float) for a in
-            ([matrices] if np.ndim(matrices) == 2 else matrices)]
+    mats = _matrices(matrices)
     spectral = min(-float(np.max(np.linalg.eigvals(a).real)) for a in mats)
     if upper is None:
         upper = max(spectral, 0.0) * 1.001 + 1e-9
-    best = decay_rate_lmi(mats, 0.0, name=name, solvers=solvers)
+    problem = _DecayProblem(mats, margin, solvers)
+    best = problem.solve(0.0, name, tol)
     if not best.feasible:
         return best
     lo, hi = 0.0, float(upper)
@@ -230,9 +262,11 @@ def max_decay_rate(
         if hi - lo <= rel_tol * max(hi, 1e-12):
             break
         mid = 0.5 * (lo + hi)
-        res = decay_rate_lmi(mats, mid, name=name, solvers=solvers)
+        res = problem.solve(mid, name, tol)
         if res.feasible:
             lo, best = mid, res
+        elif res.status == "solver_error":
+            return res
         else:
             hi = mid
     return CheckResult(name, "feasible", lo, best.certificate, best.solver,

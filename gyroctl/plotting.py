@@ -18,9 +18,15 @@ import numpy as np
 
 __all__ = [
     "plot_control",
+    "plot_disk_margins",
     "plot_estimate",
     "plot_fuzzy_parameters",
+    "plot_gain_map",
+    "plot_margin_distributions",
     "plot_memberships",
+    "plot_plant_bode",
+    "plot_pole_migration",
+    "plot_singular_values",
     "plot_surfaces",
     "plot_tracking",
     "plot_tracking_errors",
@@ -439,4 +445,46 @@ def plot_margin_distributions(result, *, title: str | None = None):
             ax.grid(alpha=0.3)
         axes[0, col].set_ylabel("samples")
         axes[1, col].set_ylabel("samples")
+    return fig
+
+
+def plot_gain_map(gmap, *, decay_rate: float | None = None,
+                  title: str = "Gain map: surface decay rate and feasibility"):
+    """The feasible region of a gain map, with the surface decay rate as contours.
+
+    Parameters
+    ----------
+    gmap : gyroctl.gains.GainMap
+        The map.
+    decay_rate : float, optional
+        Required decay rate, drawn as a thick contour [1 per time unit].
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
+    fig.suptitle(title, fontsize=11)
+    xx, yy = np.meshgrid(gmap.x, gmap.y)
+    feasible = np.vectorize(lambda s: s == "feasible")(gmap.status).astype(float)
+    ax = axes[0]
+    ax.pcolormesh(xx, yy, feasible, cmap="RdYlGn", vmin=0, vmax=1, shading="nearest")
+    rate = np.where(np.isfinite(gmap.surface_decay_rate), gmap.surface_decay_rate, np.nan)
+    if np.isfinite(rate).sum() >= 4:
+        cs = ax.contour(xx, yy, rate, colors="k", linewidths=0.6)
+        ax.clabel(cs, fontsize=7)
+        if decay_rate is not None and np.nanmin(rate) < decay_rate < np.nanmax(rate):
+            ax.contour(xx, yy, rate, levels=[decay_rate], colors="b", linewidths=2)
+    ax.set_xlabel(gmap.x_gain)
+    ax.set_ylabel(gmap.y_gain)
+    ax.set_title("feasible (green); contours: surface decay rate", fontsize=9)
+    ax = axes[1]
+    bound = np.where(np.isfinite(gmap.hinf_bound), gmap.hinf_bound, np.nan)
+    mesh = ax.pcolormesh(xx, yy, np.log10(bound), shading="nearest")
+    fig.colorbar(mesh, ax=ax, label="log10 H-inf bound d -> e")
+    ax.set_xlabel(gmap.x_gain)
+    ax.set_ylabel(gmap.y_gain)
+    ax.set_title("H-infinity bound of the linearised loop", fontsize=9)
     return fig
