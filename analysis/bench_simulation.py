@@ -267,7 +267,7 @@ _COLD_CHILD = """
 import time
 start = time.perf_counter()
 import numpy as np
-from gyroctl.simulate import simulate
+from gyroctl.simulation import simulate
 simulate("nbpidgsmfc", t_final=0.01)
 print(time.perf_counter() - start)
 """

@@ -48,9 +48,9 @@ _LAZY = {
     "nbpidgsmfc": "gyroctl.systems",
     "reference_source": "gyroctl.systems",
     "disturbance_source": "gyroctl.systems",
-    "simulate": "gyroctl.simulate",
-    "SimulationSettings": "gyroctl.simulate",
-    "ClosedLoopResponse": "gyroctl.simulate",
+    "simulate": "gyroctl.simulation",
+    "SimulationSettings": "gyroctl.simulation",
+    "ClosedLoopResponse": "gyroctl.simulation",
     "simulate_batch": "gyroctl.batch",
     "Scenario": "gyroctl.scenario",
 }

@@ -32,7 +32,7 @@ from gyroctl.parameters import (
     PhysicalParameters,
     as_dimensionless,
 )
-from gyroctl.simulate import SimulationSettings, run_metrics
+from gyroctl.simulation import SimulationSettings, run_metrics
 from gyroctl.sources import Disturbance, Reference
 
 __all__ = ["BatchResult", "simulate_batch"]
@@ -165,8 +165,8 @@ def simulate_batch(
     n_samples = -(-n_steps // sps) + 1
     ref0 = reference.evaluate(0.0)
     ref_vec = reference.as_array()
-    # Controller states every quarter of the run: enough for theta_drift (0.75 T, T).
-    state_decimate = max(n_steps // 4, 1)
+    # Controller states at step floor(0.75 N) and at the end: all theta_drift needs.
+    state_decimate = max(int(np.floor(0.75 * n_steps)), 1)
     keep = np.arange(0, n_steps + 1, decimate)
     n_keep = keep.size
 

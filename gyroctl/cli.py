@@ -160,26 +160,32 @@ def _simulation_record(scenario) -> dict:
 
 def _si_metrics(metrics: dict, scales) -> dict:
     """SI counterparts of the metrics that have a physical unit (null without scales)."""
-    def conv(key, fn):
+    def conv(key, method):
         value = metrics.get(key)
         if value is None or scales is None:
             return None
+        fn = getattr(scales, method)
         return [None if v is None else float(fn(v)) for v in value]
 
     return {
-        "rms_error_m": conv("rms_error", scales.length_to_metres),
-        "max_error_m": conv("max_error", scales.length_to_metres),
-        "control_rms_n": conv("control_rms", scales.force_to_newtons),
-        "control_peak_n": conv("control_peak", scales.force_to_newtons),
-        "reaching_time_s": conv("reaching_time", scales.time_to_seconds),
+        "rms_error_m": conv("rms_error", "length_to_metres"),
+        "max_error_m": conv("max_error", "length_to_metres"),
+        "control_rms_n": conv("control_rms", "force_to_newtons"),
+        "control_peak_n": conv("control_peak", "force_to_newtons"),
+        "reaching_time_s": conv("reaching_time", "time_to_seconds"),
     }
 
 
 def _cmd_simulate(args) -> int:
+    from gyroctl.errors import ConfigError, ParameterError
     from gyroctl.output import output_folder, write_csv, write_run_record
 
     config, scenario = _scenario(args)
-    resp = scenario.simulate()
+    try:
+        resp = scenario.simulate()
+    except ParameterError as exc:
+        raise ConfigError(f"{config.path or 'config'}: simulation.{exc.field} = "
+                          f"{exc.value!r}: must {exc.reason}") from None
     metrics = {
         "controller": scenario.design.kind,
         "diverged": resp.diverged,
@@ -219,13 +225,17 @@ def _cmd_reproduce(args) -> int:
     with output_folder(args.out, force=args.force) as tmp:
         files = write_reproduction(rep, tmp)
         write_run_record(tmp, config, "reproduce", **_simulation_record(rep.scenario),
-                         simulation_wall_s=rep.seconds)
+                         simulation_wall_seconds=rep.seconds)
     for v in rep.verdicts:
         verdict = "holds" if v["holds"] else "does not hold"
         adjusted = "holds" if v["holds_adjusted"] else "does not hold"
         print(f"  {v['key']:<11} paper's values: {verdict:<14} adjusted: {adjusted}")
     print(f"reproduction: {len(files)} files in {args.out} "
           f"({time.perf_counter() - start:.1f} s; simulations {rep.seconds:.2f} s)")
+    if rep.diverged:
+        print(f"gyroctl reproduce: diverged: {', '.join(rep.diverged)} (see report.md)",
+              file=sys.stderr)
+        return ExitCode.NEGATIVE
     return ExitCode.OK
 
 
@@ -249,7 +259,7 @@ def _cmd_analyze(args) -> int:
         st = result.settings
         write_run_record(tmp, config, "analyze", seed=st.seed, samples=st.samples,
                          vertices=int(sum(o == "vertex" for o in result.uncertainty.origin)),
-                         boundary_layer=st.boundary_layer, analysis_wall_s=result.seconds)
+                         boundary_layer=st.boundary_layer, analysis_wall_seconds=result.seconds)
     if args.json:
         print(dumps(result.as_dict()))
         return ExitCode.OK
@@ -300,9 +310,17 @@ def _cmd_gain_map(args) -> int:
     settings = gain_settings(config, scenario)
     m = config.table("lmi.map")
     nx, ny = (int(v) for v in m["resolution"])
-    gmap = gain_map(scenario.design, m["x_gain"], np.linspace(*m["x_range"], nx),
-                    m["y_gain"], np.linspace(*m["y_range"], ny),
-                    decay_rate=settings.decay_rate, boundary_layer=analysis.boundary_layer)
+    from gyroctl.errors import ConfigError, ParameterError
+
+    try:
+        gmap = gain_map(scenario.design, m["x_gain"], np.linspace(*m["x_range"], nx),
+                        m["y_gain"], np.linspace(*m["y_range"], ny),
+                        decay_rate=settings.decay_rate,
+                        boundary_layer=analysis.boundary_layer)
+    except ParameterError as exc:
+        source = config.path or "config"
+        raise ConfigError(f"{source}: lmi.map.{exc.field} = {exc.value!r}: must "
+                          f"{exc.reason}") from None
     with output_folder(args.out, force=args.force) as tmp:
         with (tmp / "gain_map.csv").open("w", encoding="utf-8") as fh:
             fh.write(f"{m['x_gain']},{m['y_gain']},status,surface_decay_rate,hinf_bound\n")
@@ -313,7 +331,7 @@ def _cmd_gain_map(args) -> int:
                 fh.write(",".join(cells) + "\n")
         plotting.save(plotting.plot_gain_map(gmap, decay_rate=settings.decay_rate),
                       tmp / "gain_map.png")
-        write_run_record(tmp, config, "gain-map", map_wall_s=gmap.seconds)
+        write_run_record(tmp, config, "gain-map", map_wall_seconds=gmap.seconds)
     feasible = int(np.sum(gmap.status == "feasible"))
     print(f"gain map {m['x_gain']} x {m['y_gain']}: {feasible} of {gmap.status.size} "
           f"points feasible ({gmap.seconds:.1f} s); wrote {args.out}")

@@ -153,7 +153,9 @@ _DIMENSIONLESS_DOCS = {
     "omega_z": "Omega_z / omega0",
 }
 
-_MAP_GAINS = ("c1", "lambda1", "lambda2", "k", "rho", "delta", "boundary_layer", "F", "gamma")
+# Gains a gain map can vary (gyroctl.gains.MAP_GAINS; repeated here because the schema
+# sits below the laws and may not import them, and a test holds the two equal).
+_MAP_GAINS = ("c1", "lambda1", "lambda2", "rho")
 
 SCHEMA: dict[str, Table] = {
     "gyroscope": Table(
@@ -326,7 +328,8 @@ SCHEMA: dict[str, Table] = {
             Key("omega_z", [0.05, 0.15], "vector", "absolute range [min, max] of the "
                 "dimensionless rate omega_z (paper: 0.1)", length=2),
             Key("samples", 200, "int", "number of seeded uniform random points (the 2^m "
-                "vertices come on top)", "", check=non_negative),
+                "vertices come on top)", "",
+                check=lambda v: None if 0 <= v <= 100_000 else "be between 0 and 100000"),
             Key("seed", 0, "int", "seed of the random points (numpy SeedSequence)", "",
                 check=non_negative),
             Key("points_per_decade", 8, "int", "log grid density of each sample's disk "
@@ -365,8 +368,8 @@ SCHEMA: dict[str, Table] = {
                 choices=_MAP_GAINS),
             Key("y_range", [1.0, 60.0], "pair", "[min, max] of the second gain"),
             Key("resolution", [11, 11], "pair", "grid points along x and y (integers >= 2)",
-                "", check=lambda v: None if v >= 2 and v == int(v) else
-                "be integers >= 2"),
+                "", check=lambda v: None if 2 <= v <= 201 and v == int(v) else
+                "be integers between 2 and 201"),
         ),
     ),
 }

@@ -315,15 +315,8 @@ def hinf_bound_check(
 
     loop = linear_loop(design, plant, boundary_layer=boundary_layer)
     sys_ = loop.disturbance_to_error()
-    # The norm is of order 1e-4 (positions per unit force): scale the output so that
-    # the LMI's entries are of order one, and scale the bound back.
-    scale = 1.0 / max(float(np.max(np.abs(sys_.C))), 1e-300)
-    res = hinf_bound_lmi(sys_.A, sys_.B, sys_.C * scale, sys_.D * scale, name="hinf_bound",
-                         solvers=solvers)
-    if not res.feasible:
-        return res
-    return CheckResult("hinf_bound", "feasible", res.value / scale, res.certificate,
-                       res.solver, res.message)
+    # hinf_bound_lmi rescales internally: the norm here is of order 1e-4.
+    return hinf_bound_lmi(sys_.A, sys_.B, sys_.C, sys_.D, name="hinf_bound", solvers=solvers)
 
 
 @dataclass(frozen=True)
@@ -416,12 +409,9 @@ def gain_settings(config, scenario) -> GainCheckSettings:
                              fuzzy_bound=lmi["fuzzy_bound"])
 
 
-_FIELD_OF_KEY = {
-    "c1": "backstepping_gain", "lambda1": "proportional_gain", "lambda2": "integral_gain",
-    "k": "global_decay_rate", "rho": "switching_gain", "delta": "singular_regularisation",
-    "boundary_layer": "boundary_layer", "F": "rbf_learning_rate",
-    "gamma": "fuzzy_learning_rate",
-}
+MAP_GAINS = ("c1", "lambda1", "lambda2", "rho")
+"""Gains a map can vary: those the surface and linearised-loop checks depend on
+(``rho`` only for the fixed-gain kinds; the fuzzy kind's linearisation uses theta0)."""
 
 
 @dataclass(frozen=True)
@@ -497,10 +487,16 @@ def gain_map(
     import time
 
     from gyroctl.errors import ParameterError
+    from gyroctl.laws.design import CONFIG_KEYS
 
-    for key in (x_gain, y_gain):
-        if key not in _FIELD_OF_KEY:
-            raise ParameterError("gain", key, "be one of " + ", ".join(_FIELD_OF_KEY))
+    for field_name, key in (("x_gain", x_gain), ("y_gain", y_gain)):
+        if key not in MAP_GAINS:
+            raise ParameterError(field_name, key, "be one of " + ", ".join(MAP_GAINS))
+        if key == "rho" and design.has_fuzzy:
+            raise ParameterError(field_name, key, "not be rho for nbpidgsmfc (its "
+                                 "linearised switching uses theta0, not rho)")
+    if x_gain == y_gain:
+        raise ParameterError("y_gain", y_gain, "differ from x_gain")
     start = time.perf_counter()
     xs, ys = np.asarray(x_values, dtype=float), np.asarray(y_values, dtype=float)
     status = np.empty((ys.size, xs.size), dtype=object)
@@ -509,12 +505,15 @@ def gain_map(
     for j, yv in enumerate(ys):
         for i, xv in enumerate(xs):
             try:
-                d = design.replace(**{_FIELD_OF_KEY[x_gain]: float(xv),
-                                      _FIELD_OF_KEY[y_gain]: float(yv)})
+                d = design.replace(**{CONFIG_KEYS[x_gain]: float(xv),
+                                      CONFIG_KEYS[y_gain]: float(yv)})
             except ParameterError as exc:
                 status[j, i] = f"invalid ({exc.field})"
                 continue
-            # Three digits of the surface rate are enough for a map.
+            # The status is the very check of check-gains at decay_rate; the rate (three
+            # digits are enough for a map) comes from the bisection.
+            at_rate = decay_rate_lmi(surface_matrix(d), decay_rate, name="surface_decay",
+                                     solvers=solvers)
             sd = max_decay_rate(surface_matrix(d), name="surface_decay", rel_tol=1e-3,
                                 solvers=solvers)
             hb = hinf_bound_check(d, boundary_layer=boundary_layer, solvers=solvers)
@@ -522,8 +521,5 @@ def gain_map(
                 rate[j, i] = sd.value
             if hb.feasible:
                 bound[j, i] = hb.value
-            surface_ok = sd.feasible and sd.value >= decay_rate
-            surface_status = "feasible" if surface_ok else (
-                sd.status if sd.status != "feasible" else "infeasible")
-            status[j, i] = surface_status if surface_status != "feasible" else hb.status
+            status[j, i] = at_rate.status if not at_rate.feasible else hb.status
     return GainMap(x_gain, y_gain, xs, ys, status, rate, bound, time.perf_counter() - start)

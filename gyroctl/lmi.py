@@ -274,6 +274,27 @@ def max_decay_rate(
                        f"{spectral:.6g})")
 
 
+def _brl_solve(a, b, c, d, solvers):
+    n, m = b.shape
+    P = cp.Variable((n, n), symmetric=True)
+    g = cp.Variable(nonneg=True)
+    top = cp.hstack([a.T @ P + P @ a + c.T @ c, P @ b + c.T @ d])
+    bottom = cp.hstack([b.T @ P + d.T @ c, d.T @ d - g * np.eye(m)])
+    lmi = cp.vstack([top, bottom])
+    problem = cp.Problem(cp.Minimize(g), [P >> 0, (lmi + lmi.T) / 2 << 0])
+    solver, status = _solve(problem, solvers)
+    if solver is None or status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or g.value is None:
+        return solver, status, None, None
+    Pv = np.asarray(P.value)
+    return solver, status, (Pv + Pv.T) / 2, float(g.value)
+
+
+def _brl_matrix(a, b, c, d, P, g2):
+    m = b.shape[1]
+    return np.block([[a.T @ P + P @ a + c.T @ c, P @ b + c.T @ d],
+                     [b.T @ P + d.T @ c, d.T @ d - g2 * np.eye(m)]])
+
+
 def hinf_bound_lmi(
     a: np.ndarray,
     b: np.ndarray,
@@ -281,10 +302,18 @@ def hinf_bound_lmi(
     d: np.ndarray | None = None,
     *,
     name: str = "hinf_bound",
-    tol: float = 1e-7,
+    tol: float = 1e-9,
     solvers: Sequence[str] = SOLVERS,
 ) -> CheckResult:
     """An H-infinity bound by the bounded real lemma: minimise ``gamma``.
+
+    The certificate is verified with nothing in the bound's favour: every eigenvalue
+    of the LMI at the reported ``gamma^2`` must be negative. When the solver's
+    ``gamma^2`` leaves a positive eigenvalue within its accuracy, ``gamma^2`` is
+    raised by the smallest of 1e-9 .. 1e-4 (relative) that makes them all negative,
+    and that raised ``gamma`` is reported; a tolerance relative to the entries would
+    mean nothing for the gyroscope loops, whose norms from ``d`` to ``e`` are of
+    order 1e-4 (``gamma^2`` of order 1e-8).
 
     Parameters
     ----------
@@ -295,46 +324,40 @@ def hinf_bound_lmi(
     name : str, optional
         Name of the check.
     tol : float, optional
-        Verification tolerance, relative to ``max(1, ||P||, gamma^2)``: the LMI's
-        largest eigenvalue must be ``<= tol`` and ``P``'s smallest ``>= -tol``.
-        1e-7 matches the accuracy of an interior-point solution in double precision.
+        ``P`` must have no eigenvalue below ``-tol * ||P||`` (1e-9: rounding of the
+        eigenvalue computation; a positive semidefinite ``P`` suffices for a Hurwitz
+        ``a``).
     solvers : sequence of str, optional
         Solvers to try.
 
     Returns
     -------
     CheckResult
-        ``value`` the certified bound ``gamma`` (``>=`` the H-infinity norm, equal to
-        it at the optimum); ``"infeasible"`` for an unstable ``a`` (no finite bound).
+        ``value`` the certified bound ``gamma`` (``>=`` the H-infinity norm, within
+        1e-4 relative of it at most); ``"infeasible"`` for an unstable ``a``.
     """
     a, b, c = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (a, b, c))
-    n, m = b.shape
-    p = c.shape[0]
-    d = np.zeros((p, m)) if d is None else np.atleast_2d(np.asarray(d, dtype=float))
+    m = b.shape[1]
+    d = np.zeros((c.shape[0], m)) if d is None else np.atleast_2d(np.asarray(d, dtype=float))
     if np.max(np.linalg.eigvals(a).real) >= 0:
         return CheckResult(name, "infeasible", None, None, None,
                            "the system is not asymptotically stable: no finite H-inf bound")
-    # Balance the problem: scale inputs and outputs so that the bound is of order one.
-    P = cp.Variable((n, n), symmetric=True)
-    g = cp.Variable(nonneg=True)
-    top = cp.hstack([a.T @ P + P @ a + c.T @ c, P @ b + c.T @ d])
-    bottom = cp.hstack([b.T @ P + d.T @ c, d.T @ d - g * np.eye(m)])
-    lmi = cp.vstack([top, bottom])
-    problem = cp.Problem(cp.Minimize(g), [P >> 0, (lmi + lmi.T) / 2 << 0])
-    solver, status = _solve(problem, solvers)
+    solver, status, Pv, g2 = _brl_solve(a, b, c, d, solvers)
     if solver is None:
         return CheckResult(name, "solver_error", None, None, None, str(status))
-    if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or g.value is None:
+    if Pv is None:
         return CheckResult(name, "infeasible", None, None, solver, f"{solver}: {status}")
-    Pv = (np.asarray(P.value) + np.asarray(P.value).T) / 2
-    g2 = float(g.value)
-    scale = max(1.0, float(np.linalg.norm(Pv, 2)), g2)
-    M = np.block([[a.T @ Pv + Pv @ a + c.T @ c, Pv @ b + c.T @ d],
-                  [b.T @ Pv + d.T @ c, d.T @ d - g2 * np.eye(m)]])
-    worst = _max_eig(M)
-    if _min_eig(Pv) < -tol * scale or worst > tol * scale:
+    if _min_eig(Pv) < -tol * max(1.0, float(np.linalg.norm(Pv, 2))):
         return CheckResult(name, "unverified", None, Pv, solver,
-                           f"{solver} returned {status}, but the certificate fails "
-                           f"(max LMI eigenvalue {worst:.3g})")
-    return CheckResult(name, "feasible", math.sqrt(g2), Pv, solver,
-                       f"bounded real lemma verified: max LMI eigenvalue {worst:.3g}")
+                           f"{solver} returned {status}, but P is indefinite "
+                           f"(min eigenvalue {_min_eig(Pv):.3g})")
+    for bump in (0.0, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4):
+        g2v = g2 * (1 + bump)
+        worst = _max_eig(_brl_matrix(a, b, c, d, Pv, g2v))
+        if worst < 0:
+            return CheckResult(name, "feasible", math.sqrt(g2v), Pv, solver,
+                               f"bounded real lemma verified: max LMI eigenvalue "
+                               f"{worst:.3g} < 0 (gamma^2 raised by {bump:g})")
+    return CheckResult(name, "unverified", None, Pv, solver,
+                       f"{solver} returned {status}, but the LMI keeps a positive "
+                       f"eigenvalue ({worst:.3g}) even with gamma^2 raised by 1e-4")

@@ -18,7 +18,8 @@ final time):
 * ``surface_peak``: ``max |S_i|`` over the whole run;
 * ``dynamics_estimate_rms_error``: ``sqrt(mean((Gamma_i - Gamma_hat_i)^2))`` over
   ``t >= T0``, where ``Gamma_hat`` is an RBF estimate;
-* ``theta_drift``: ``max_m |theta_hat_im(T) - theta_hat_im(0.75 T)|``, the change of
+* ``theta_drift``: ``max_m |theta_hat_im(T) - theta_hat_im(0.75 T)|`` (the quarter
+  mark at step ``floor(0.75 N)``), the change of
   the fuzzy parameters over the last quarter of the run.
 """
 
@@ -90,7 +91,7 @@ def compute_metrics(
     e = np.asarray(error, dtype=float)
     u = np.asarray(control, dtype=float)
     finite = np.all(np.isfinite(u), axis=0) & np.all(np.isfinite(e), axis=0)
-    if t.size >= 2:
+    if t.size >= 2 and finite.any():
         out["iae"] = _pair(np.trapezoid(np.abs(np.where(finite, e, 0.0)), t, axis=1))
         out["control_rms"] = _pair(np.sqrt(np.mean(u[:, finite] ** 2, axis=1)))
         out["control_peak"] = _pair(np.max(np.abs(u[:, finite]), axis=1))
@@ -106,7 +107,7 @@ def compute_metrics(
             diff = np.asarray(gamma) - np.asarray(gamma_hat)
             out["dynamics_estimate_rms_error"] = _pair(
                 np.sqrt(np.mean(diff[:, mask] ** 2, axis=1)))
-    if surface is not None and t.size >= 1:
+    if surface is not None and t.size >= 1 and np.isfinite(surface).any(axis=1).all():
         s = np.abs(np.asarray(surface, dtype=float))
         out["surface_peak"] = _pair(np.nanmax(s, axis=1))
         reach = []
@@ -119,10 +120,14 @@ def compute_metrics(
             else:
                 reach.append(float(t[outside[-1] + 1]))
         out["reaching_time"] = None if reach == [None, None] else reach
-    if theta is not None and theta_times is not None and len(theta_times) >= 2:
+    if theta is not None and theta_times is not None and len(theta_times) >= 2 \
+            and t.size >= 2:
         th = np.asarray(theta, dtype=float)
         tt = np.asarray(theta_times, dtype=float)
-        k = int(np.argmin(np.abs(tt - 0.75 * tt[-1])))
+        # The quarter mark is step floor(0.75 N) of the run's own grid, so that a run
+        # recorded every step and one recorded at that step only give the same drift.
+        target = t[int(np.floor(0.75 * (t.size - 1)))]
+        k = int(np.argmin(np.abs(tt - target)))
         change = np.abs(th[:, -1] - th[:, k]).reshape(2, 3)
         out["theta_drift"] = _pair(change.max(axis=1))
     return out

@@ -49,10 +49,13 @@ def output_folder(path: str | os.PathLike, *, force: bool = False) -> Iterator[P
     Raises
     ------
     UserError
-        If ``DIR`` exists and is not an empty folder and ``force`` is false, or if it
-        is a file.
+        If ``DIR`` exists and is not an empty folder and ``force`` is false, is a
+        file, names no folder of its own (``.``, ``..``), or cannot be written.
     """
     final = Path(path)
+    if final.name in ("", ".", "..") or final.resolve() == Path.cwd().resolve():
+        raise UserError(f"--out {str(path)!r}: name a folder to create, not the current "
+                        "folder or its parent")
     if final.exists() and not final.is_dir():
         raise UserError(f"--out {str(final)!r}: exists and is not a folder")
     if final.is_dir() and any(final.iterdir()) and not force:
@@ -60,20 +63,30 @@ def output_folder(path: str | os.PathLike, *, force: bool = False) -> Iterator[P
             f"--out {str(final)!r}: folder is not empty (use --force to replace it)"
         )
     parent = final.resolve().parent
-    parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.tmp-", dir=parent))
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.tmp-", dir=parent))
+        # mkdtemp makes the folder private (0700); results follow the umask instead.
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o777 & ~umask)
+    except OSError as exc:
+        raise UserError(f"--out {str(final)!r}: cannot be written ({exc.strerror})") from None
+    old = None
     try:
         yield tmp
-    except BaseException:
+        if final.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{final.name}.old-", dir=parent))
+            os.replace(final, old / final.name)
+        os.replace(tmp, final)
+    except OSError as exc:
+        if old is not None and not final.exists():
+            os.replace(old / final.name, final)  # put the previous folder back
+        raise UserError(f"--out {str(final)!r}: cannot be written ({exc.strerror})") from None
+    finally:
         shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    old = None
-    if final.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{final.name}.old-", dir=parent))
-        os.replace(final, old / final.name)
-    os.replace(tmp, final)
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
 
 
 def run_record(config, command: str, **extra) -> dict:

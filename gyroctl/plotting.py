@@ -1,7 +1,7 @@
 """Figures: the only module of gyroctl that imports matplotlib.
 
 Each function draws one figure of the paper's Sec. IV from
-:class:`~gyroctl.simulate.ClosedLoopResponse` objects and returns the
+:class:`~gyroctl.simulation.ClosedLoopResponse` objects and returns the
 :class:`matplotlib.figure.Figure`; :func:`save` writes it as PNG and closes it.
 Time axes are dimensionless (``t* = omega0 t``).
 """
@@ -173,7 +173,7 @@ def plot_control(resp, *, title: str | None = None):
     """
     step = resp.settings.step
     fig, axes = _figure(title or f"control inputs, {_label(resp.controller_name)} "
-                                 f"(RK4, h = {step:g})")
+                                 f"({resp.settings.method.upper()}, h = {step:g})")
     for i, ax in enumerate(axes):
         ax.plot(resp.time, resp.signal(f"u[{i}]"), lw=0.5)
         ax.set_ylabel(f"u_{_AXES[i]} [force units]")

@@ -15,7 +15,7 @@ from gyroctl.config import Config
 from gyroctl.errors import ConfigError, ParameterError
 from gyroctl.laws.design import CONFIG_KEYS, ControllerDesign
 from gyroctl.parameters import DimensionlessParameters, as_dimensionless
-from gyroctl.simulate import ClosedLoopResponse, SimulationSettings, simulate
+from gyroctl.simulation import ClosedLoopResponse, SimulationSettings, simulate
 from gyroctl.sources import Disturbance, Reference
 
 __all__ = ["Scenario"]
@@ -108,7 +108,7 @@ class Scenario:
         run : int
             Run index (random disturbance stream).
         **setting_changes
-            Fields of :class:`~gyroctl.simulate.SimulationSettings` to change.
+            Fields of :class:`~gyroctl.simulation.SimulationSettings` to change.
 
         Returns
         -------

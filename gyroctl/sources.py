@@ -73,12 +73,13 @@ class Reference:
         numpy.ndarray
             Shape ``(6,) + shape(t)``: ``qd[0], qd[1], dqd[0], dqd[1], ddqd[0], ddqd[1]``.
         """
+        from gyroctl.laws.reference import sinusoid_reference_grid
+
         t = np.asarray(t, dtype=float)
-        a = np.asarray(self.amplitude).reshape((2,) + (1,) * t.ndim)
-        w = np.asarray(self.frequency).reshape((2,) + (1,) * t.ndim)
-        s = np.sin(w * t)
-        c = np.cos(w * t)
-        return np.concatenate([a * s, a * w * c, -a * w * w * s])
+        flat = np.ascontiguousarray(t.reshape(-1))
+        out = np.empty((6, flat.size))
+        sinusoid_reference_grid(flat, self.as_array(), out)
+        return out.reshape((6, *t.shape))
 
 
 def seed_sequence(seed: int, run: int = 0) -> np.random.SeedSequence:

@@ -252,7 +252,7 @@ def disturbance_source(disturbance: Disturbance | None = None, *, t_final: float
     """A held disturbance as a system: ``d(t) = d_k`` for ``k Ts <= t < (k + 1) Ts``.
 
     For hand-built loops simulated with :func:`control.input_output_response`. (The
-    fixed-step simulations of :func:`gyroctl.simulate` feed the samples as inputs
+    fixed-step simulations of :func:`gyroctl.simulation.simulate` feed the samples as inputs
     instead, held over each step.)
 
     Parameters

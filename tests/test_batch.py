@@ -7,7 +7,7 @@ from gyroctl.batch import simulate_batch
 from gyroctl.errors import ParameterError
 from gyroctl.laws import ControllerDesign
 from gyroctl.parameters import PAPER_DIMENSIONLESS
-from gyroctl.simulate import SimulationSettings, simulate
+from gyroctl.simulation import SimulationSettings, simulate
 from gyroctl.sources import Disturbance
 
 SHORT = SimulationSettings(t_final=2.0)

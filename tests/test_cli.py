@@ -191,3 +191,30 @@ def test_reproduce_writes_the_figures_metrics_and_report(run_cli, tmp_path):
     assert set(metrics["adjusted"]["changes"]) == {"nbpidgsmc", "nbpidgsmfc"}
     report = (rep / "report.md").read_text()
     assert "Fig. 9" in report and "adjusted" in report and "h = 0.001" in report
+
+
+def test_simulate_si_metrics_are_null_without_physical_scales(run_cli, tmp_path):
+    # Units convention: keys ending in _m, _n, _s are SI and null for a dimensionless
+    # config (the physical scales are unknown).
+    cfg = tmp_path / "d.toml"
+    cfg.write_text('[gyroscope.dimensionless]\nomega_z = 0.1\n[controller]\nkind = "bpidgsmc"\n'
+                   "[simulation]\nt_final = 1.5\n")
+    proc = run_cli("simulate", "--config", str(cfg), "--out", "out")
+    assert proc.returncode == 0, proc.stderr
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text(),
+                         parse_constant=_reject)
+    si = [k for k in metrics if k.endswith(("_m", "_n", "_s", "_hz"))]
+    assert set(si) == {"rms_error_m", "max_error_m", "control_rms_n", "control_peak_n",
+                       "reaching_time_s"}
+    assert all(metrics[k] is None for k in si)
+    assert metrics["rms_error"] is not None
+
+
+def test_out_must_name_a_folder_and_huge_runs_are_refused(run_cli, tmp_path):
+    proc = run_cli("simulate", "--out", ".")
+    assert proc.returncode == 2 and "not the current folder" in proc.stderr
+    cfg = tmp_path / "big.toml"
+    cfg.write_text("[simulation]\nt_final = 1e6\n")
+    proc = run_cli("simulate", "--config", str(cfg), "--out", "o")
+    assert proc.returncode == 2 and "simulation.t_final = 1000000.0" in proc.stderr
+    assert not (tmp_path / "o").exists()

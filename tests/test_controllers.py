@@ -15,7 +15,7 @@ import pytest
 
 from gyroctl import PAPER_DIMENSIONLESS, ParameterError
 from gyroctl.laws import Controller, ControllerDesign, global_offset
-from gyroctl.simulate import simulate
+from gyroctl.simulation import simulate
 from gyroctl.sources import Disturbance, Reference
 from gyroctl.systems import bpidgsmc, closed_loop, nbpidgsmc, nbpidgsmfc
 

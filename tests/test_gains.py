@@ -113,3 +113,17 @@ def test_gain_map_cli(run_cli, tmp_path):
     cfg.write_text('[lmi.map]\nx_gain = "lambda9"\n')
     proc = run_cli("gain-map", "--config", str(cfg), "--out", "map2")
     assert proc.returncode == 2 and "lmi.map.x_gain" in proc.stderr
+
+
+def test_gain_map_gains_match_the_schema_and_are_validated():
+    from gyroctl.config import SCHEMA
+    from gyroctl.errors import ParameterError
+    from gyroctl.gains import MAP_GAINS, gain_map
+
+    # The schema repeats the list (it may not import the laws): the two must agree.
+    assert SCHEMA["lmi.map"].key("x_gain").choices == MAP_GAINS
+    with pytest.raises(ParameterError, match="y_gain"):
+        gain_map(ControllerDesign(), "lambda1", [1.0], "lambda1", [2.0], decay_rate=0.05)
+    with pytest.raises(ParameterError, match="rho"):
+        gain_map(ControllerDesign(kind="nbpidgsmfc"), "rho", [1.0], "lambda1", [2.0],
+                 decay_rate=0.05)

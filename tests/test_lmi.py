@@ -20,7 +20,7 @@ def test_decay_rate_of_a_single_matrix_is_its_spectral_abscissa():
     a = np.array([[-1.0, 5.0], [0.0, -3.0]])
     res = max_decay_rate(a)
     assert res.feasible
-    assert res.value == pytest.approx(1.0, rel=1e-3)  # bisection rel_tol 1e-4, margin 1e-7
+    assert res.value == pytest.approx(1.0, rel=1e-3)  # bisection rel_tol 1e-4, margin 1e-5
     assert decay_rate_lmi(a, 0.9).feasible
     assert decay_rate_lmi(a, 1.1).status == "infeasible"
 
@@ -111,3 +111,22 @@ def test_switching_gain_of_the_fuzzy_term_cannot_hold():
     # sigma_b >= reach, so margin = reach - 2 ||E|| - reach = -2 ||E|| (closed form).
     assert res.status == "infeasible"
     assert res.value == pytest.approx(-2 * 30 * np.sqrt(2), rel=1e-6)
+
+
+def test_hinf_bound_is_verified_strictly_at_small_norms():
+    # The BPIDGSMC loop's norm from d to e is 1.8e-4 (gamma^2 ~ 3e-8): an absolute
+    # tolerance would accept a bound wrong by 100 %. The certified bound must be at
+    # least python-control's norm and within 1 % of it, and a gamma^2 just below the
+    # certified one must leave the LMI with a non-negative eigenvalue.
+    from gyroctl.laws import ControllerDesign
+    from gyroctl.linear import linear_loop
+    from gyroctl.lmi import _brl_matrix, _max_eig
+
+    sys_ = linear_loop(ControllerDesign(kind="bpidgsmc"), boundary_layer=1.0)
+    sys_ = sys_.disturbance_to_error()
+    res = hinf_bound_lmi(sys_.A, sys_.B, sys_.C, sys_.D)
+    norm = control.norm(sys_, p="inf")
+    assert res.feasible
+    assert norm * (1 - 1e-6) <= res.value <= norm * 1.01
+    low = (0.9 * norm) ** 2  # 10 % below the true norm: no P can certify it
+    assert _max_eig(_brl_matrix(sys_.A, sys_.B, sys_.C, sys_.D, res.certificate, low)) >= 0

@@ -18,7 +18,7 @@ from gyroctl import PAPER_DIMENSIONLESS, ParameterError
 from gyroctl.errors import ExitCode
 from gyroctl.laws import Controller, ControllerDesign, global_offset
 from gyroctl.metrics import compute_metrics
-from gyroctl.simulate import (
+from gyroctl.simulation import (
     ClosedLoopResponse,
     SimulationDiverged,
     SimulationSettings,

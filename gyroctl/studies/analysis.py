@@ -108,9 +108,9 @@ class AnalysisSettings:
         except ParameterError as exc:
             raise fail(f"analysis.{exc.field}", exc.value, exc.reason) from None
         lo, hi, count = an["omega_z_sweep"]
-        if not (count == int(count) and count >= 2):
+        if not (count == int(count) and 2 <= count <= 10_001):
             raise fail("analysis.omega_z_sweep", an["omega_z_sweep"],
-                       "be [min, max, count] with count an integer >= 2")
+                       "be [min, max, count] with count an integer from 2 to 10001")
         if lo > hi:
             raise fail("analysis.omega_z_sweep", an["omega_z_sweep"],
                        "be [min, max, count] with min <= max")
@@ -162,7 +162,7 @@ class Analysis:
                 "omega_z_sweep": st.omega_z_sweep.tolist(),
                 "uncertainty_points_per_decade": st.points_per_decade,
             },
-            "analysis_wall_s": self.seconds,
+            "analysis_wall_seconds": self.seconds,
         }
 
 

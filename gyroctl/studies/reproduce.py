@@ -20,7 +20,7 @@ from gyroctl.config import Config, load_config
 from gyroctl.jsonio import write_json
 from gyroctl.laws.design import KINDS
 from gyroctl.scenario import Scenario
-from gyroctl.simulate import ClosedLoopResponse
+from gyroctl.simulation import ClosedLoopResponse
 
 __all__ = ["ADJUSTMENTS", "CLAIMS", "Reproduction", "reproduce", "write_reproduction"]
 
@@ -89,6 +89,13 @@ class Reproduction:
         Wall time of the simulations [s].
     """
 
+    @property
+    def diverged(self) -> list[str]:
+        """Names of the runs that diverged (``"adjusted nbpidgsmc"`` for an adjusted one)."""
+        return [("adjusted " if adj else "") + kind
+                for adj, group in ((False, self.runs), (True, self.adjusted))
+                for kind, resp in group.items() if resp.diverged]
+
     scenario: Scenario
     runs: dict[str, ClosedLoopResponse]
     adjusted: dict[str, ClosedLoopResponse]
@@ -111,7 +118,8 @@ def _judge(key: str, fc: ClosedLoopResponse, fixed: ClosedLoopResponse, scenario
         return holds, {"rms_error": value}
     if key == "chattering":
         a, b = m["chattering_index"], fixed.metrics["chattering_index"]
-        ratio = None if a is None or b is None else [x / y for x, y in zip(a, b, strict=True)]
+        ratio = None if a is None or b is None or 0.0 in b else [
+            x / y for x, y in zip(a, b, strict=True)]
         holds = ratio is not None and all(r <= 0.5 for r in ratio)
         return holds, {"chattering_index_nbpidgsmfc": a, "chattering_index_nbpidgsmc": b,
                        "ratio": ratio}
@@ -213,13 +221,24 @@ def report_markdown(rep: Reproduction) -> str:
     sc = rep.scenario
     st = sc.settings
     d = sc.disturbance
+    from gyroctl.parameters import PAPER_DIMENSIONLESS
+
+    plant = ("the gyroscope of Sec. IV" if sc.plant == PAPER_DIMENSIONLESS
+             else "the configured gyroscope")
+    start = ("zero initial state" if not any(sc.x0)
+             else f"initial state {list(sc.x0)}")
+    diverged = [f"- {kind.upper()}{' (adjusted)' if adj else ''}: {resp.message}"
+                for adj, runs in ((False, rep.runs), (True, rep.adjusted))
+                for kind, resp in runs.items() if resp.diverged]
     lines = [
         "# Reproduction of Chu, Fei and Hou (2019), Sec. IV",
         "",
-        "Gyroscope of Sec. IV in dimensionless units (omega0 = 1000 rad/s), reference "
-        f"x_d = {sc.reference.amplitude[0]:g} sin({sc.reference.frequency[0]:g} t), "
-        f"y_d = {sc.reference.amplitude[1]:g} sin({sc.reference.frequency[1]:g} t), zero "
-        "initial state, gains c1 = "
+        *(["**Diverged runs** (their metrics cover the part computed):", "", *diverged, ""]
+          if diverged else []),
+        f"Plant: {plant}, in dimensionless units (omega0 = 1000 rad/s for the paper's), "
+        f"reference x_d = {sc.reference.amplitude[0]:g} sin({sc.reference.frequency[0]:g} t), "
+        f"y_d = {sc.reference.amplitude[1]:g} sin({sc.reference.frequency[1]:g} t), {start}, "
+        "gains c1 = "
         f"{sc.design.backstepping_gain:g}, lambda1 = {sc.design.proportional_gain:g}, "
         f"lambda2 = {sc.design.integral_gain:g}, k = {sc.design.global_decay_rate:g}, "
         f"rho = {sc.design.switching_gain:g}, F = {sc.design.rbf_learning_rate:g}, "
@@ -313,10 +332,12 @@ def write_reproduction(rep: Reproduction, folder: Path) -> list[Path]:
         pl.save(pl.plot_tracking(fc), folder / "fig05_tracking.png"),
         pl.save(pl.plot_tracking_errors(list(runs.values())), folder / "fig06_tracking_errors.png"),
         pl.save(pl.plot_control(fc, title="Fig. 7: control inputs, NBPIDGSMFC (fuzzy "
-                                f"switching; RK4, h = {fc.settings.step:g})"),
+                                f"switching; {fc.settings.method.upper()}, "
+                                f"h = {fc.settings.step:g})"),
                 folder / "fig07_control_nbpidgsmfc.png"),
         pl.save(pl.plot_control(n, title="Fig. 8: control inputs, NBPIDGSMC, fixed gain rho = "
-                                f"{design.switching_gain:g} (RK4, h = {n.settings.step:g})"),
+                                f"{design.switching_gain:g} ({n.settings.method.upper()}, "
+                                f"h = {n.settings.step:g})"),
                 folder / "fig08_control_nbpidgsmc.png"),
         pl.save(pl.plot_surfaces(list(runs.values())), folder / "fig09_surfaces.png"),
         pl.save(pl.plot_estimate(fc), folder / "fig10_rbf_estimate.png"),
@@ -342,6 +363,10 @@ def write_reproduction(rep: Reproduction, folder: Path) -> list[Path]:
         "changes": {k: {n: (list(v) if isinstance(v, tuple) else v) for n, v in c.items()}
                     for k, c in ADJUSTMENTS.items()},
         **{kind: resp.metrics for kind, resp in adj.items()},
+    }
+    metrics["diverged"] = {
+        name: (adj[name.split()[-1]] if name.startswith("adjusted") else runs[name]).message
+        for name in rep.diverged
     }
     metrics["claims"] = [
         {k: v[k] for k in ("key", "claim", "figure", "criterion", "holds", "holds_adjusted")}

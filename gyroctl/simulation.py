@@ -54,6 +54,8 @@ __all__ = [
 ]
 
 ENGINES = ("fast", "python-control")
+MAX_SINGLE_RUN_BYTES = 8 * 2**30
+"""Memory a single simulation may use for its full-resolution response [bytes]."""
 
 
 class SimulationDiverged(NegativeResult):
@@ -343,6 +345,16 @@ def simulate(
     if x0.shape != (4,) or not np.all(np.isfinite(x0)):
         raise ParameterError("x0", x0.tolist(), "be four finite numbers [q0, q1, dq0, dq1]")
     ctrl = _resolve_controller(controller, x0, reference)
+    # Every step of a single run is kept (plant, control, outputs, controller states),
+    # about three times over once the response is built: refuse what would not fit.
+    row = 8 * (4 + 2 + ctrl.n_outputs + ctrl.n_states + 16)
+    need = 3 * row * (settings.n_steps + 1)
+    if need > MAX_SINGLE_RUN_BYTES:
+        raise ParameterError(
+            "t_final", settings.t_final,
+            f"give at most {MAX_SINGLE_RUN_BYTES // (3 * row):,} steps for one run of "
+            f"{ctrl.name} (it would need {need / 2**30:.1f} GiB; use a larger step or "
+            "simulate_batch, which keeps decimated trajectories)")
     sps = settings.steps_per_sample(disturbance.sample_time)
     n_samples = -(-settings.n_steps // sps) + 1
     samples = disturbance.samples(n_samples, run)
