@@ -37,6 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gyroctl._checks import real_number as _check_finite
 from gyroctl.errors import ParameterError
 
 __all__ = [
@@ -59,15 +60,6 @@ DIMENSIONLESS_FIELDS = (
     "omega_x_sq", "omega_y_sq", "omega_xy", "d_xx", "d_yy", "d_xy", "omega_z",
 )
 """Names of the dimensionless parameters of Eq. (2)-(4), in their canonical order."""
-
-
-def _check_finite(name: str, value: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
-        raise ParameterError(name, value, "be a real number")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ParameterError(name, value, "be finite")
-    return value
 
 
 def _check_positive(name: str, value: float) -> None:

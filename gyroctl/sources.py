@@ -18,23 +18,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gyroctl._checks import real_vector
 from gyroctl.errors import ParameterError
+
+
+def _pair(name, value):
+    return real_vector(name, value, 2)
 
 __all__ = ["DISTURBANCE_KINDS", "Disturbance", "Reference", "seed_sequence"]
 
 DISTURBANCE_KINDS = ("none", "constant", "sinusoid", "gaussian")
-
-
-def _pair(name, value):
-    try:
-        out = tuple(float(v) for v in value)
-    except TypeError:
-        raise ParameterError(name, value, "be two numbers, one per axis") from None
-    if len(out) != 2:
-        raise ParameterError(name, value, "be two numbers, one per axis")
-    if not all(math.isfinite(v) for v in out):
-        raise ParameterError(name, value, "be finite")
-    return out
 
 
 @dataclass(frozen=True)

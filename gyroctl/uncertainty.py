@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gyroctl._checks import real_number as _real
 from gyroctl.errors import ParameterError
 from gyroctl.laws.design import KINDS, ControllerDesign
 from gyroctl.linear import (
@@ -69,15 +70,6 @@ RELATIVE_ENTRIES = {
     "d_xy": "d_xy",
 }
 """``[uncertainty]`` key of each relative half-width -> the dimensionless entry it widens."""
-
-
-def _real(name, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
-        raise ParameterError(name, value, "be a real number")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ParameterError(name, value, "be finite")
-    return value
 
 
 @dataclass(frozen=True)

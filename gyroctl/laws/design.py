@@ -16,11 +16,12 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from gyroctl._checks import real_number as _finite
+from gyroctl._checks import real_vector as _vector
 from gyroctl._numba import compile_law
 from gyroctl.errors import ParameterError
 from gyroctl.laws import controllers as _c
@@ -132,27 +133,6 @@ class Controller:
     def replace(self, **changes) -> Controller:
         """A copy with some fields changed."""
         return dataclasses.replace(self, **changes)
-
-
-def _finite(name, value):
-    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
-        raise ParameterError(name, value, "be a real number")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ParameterError(name, value, "be finite")
-    return value
-
-
-def _vector(name, value, size):
-    try:
-        arr = tuple(float(v) for v in value)
-    except TypeError:
-        raise ParameterError(name, value, f"be a sequence of {size} numbers") from None
-    if len(arr) != size:
-        raise ParameterError(name, value, f"have {size} entries")
-    if not all(math.isfinite(v) for v in arr):
-        raise ParameterError(name, value, "be finite")
-    return arr
 
 
 @dataclass(frozen=True)
