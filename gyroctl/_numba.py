@@ -16,6 +16,12 @@ The engine kernels take the law as a first-class function of this signature
 (:data:`LAW_TYPE`), so they are compiled once and cached across processes whatever
 law they run; numba caches a kernel specialised on a plain dispatcher argument under
 a name that changes with every process, and would recompile it every time.
+
+Caching caveat (for developers): numba invalidates a cached function when its own
+source file changes, not when a compiled function it calls changes in another file.
+After editing a helper (``gyroctl.plant.gyroscope_acceleration``, say) in a working
+copy, delete the caches: ``find gyroctl -name '*.nb[ic]' -delete``. An installed
+gyroctl is not affected: installing rewrites every file.
 """
 
 from __future__ import annotations
