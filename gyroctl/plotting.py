@@ -48,6 +48,21 @@ def _figure(title: str, rows: int = 2):
     return fig, np.atleast_1d(axes)
 
 
+def _compare(responses, signal: str, ylabel: str, title: str):
+    """One signal of several responses, both axes, one line per controller."""
+    fig, axes = _figure(title)
+    for resp in responses:
+        for i, ax in enumerate(axes):
+            ax.plot(resp.time, resp.signal(f"{signal}[{i}]"), lw=0.8,
+                    label=_label(resp.controller_name))
+    for i, ax in enumerate(axes):
+        ax.set_ylabel(ylabel.format(axis=_AXES[i]))
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8, loc="upper right")
+    axes[-1].set_xlabel("t [dimensionless]")
+    return fig
+
+
 def save(fig, path: str | Path, *, dpi: int = 110) -> Path:
     """Write ``fig`` as PNG and close it.
 
@@ -144,17 +159,7 @@ def plot_tracking_errors(responses, *, title: str = "Fig. 6: position tracking e
     -------
     matplotlib.figure.Figure
     """
-    fig, axes = _figure(title)
-    for resp in responses:
-        for i, ax in enumerate(axes):
-            ax.plot(resp.time, resp.signal(f"e[{i}]"), lw=0.8,
-                    label=_label(resp.controller_name))
-    for i, ax in enumerate(axes):
-        ax.set_ylabel(f"e_{_AXES[i]} [q0]")
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8, loc="upper right")
-    axes[-1].set_xlabel("t [dimensionless]")
-    return fig
+    return _compare(responses, "e", "e_{axis} [q0]", title)
 
 
 def plot_control(resp, *, title: str | None = None):
@@ -196,17 +201,7 @@ def plot_surfaces(responses, *, title: str = "Fig. 9: sliding surfaces"):
     -------
     matplotlib.figure.Figure
     """
-    fig, axes = _figure(title)
-    for resp in responses:
-        for i, ax in enumerate(axes):
-            ax.plot(resp.time, resp.signal(f"s[{i}]"), lw=0.7,
-                    label=_label(resp.controller_name))
-    for i, ax in enumerate(axes):
-        ax.set_ylabel(f"S_{_AXES[i]}")
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8, loc="upper right")
-    axes[-1].set_xlabel("t [dimensionless]")
-    return fig
+    return _compare(responses, "s", "S_{axis}", title)
 
 
 def plot_estimate(resp, *, title: str | None = None):
