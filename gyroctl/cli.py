@@ -177,15 +177,14 @@ def _si_metrics(metrics: dict, scales) -> dict:
 
 
 def _cmd_simulate(args) -> int:
-    from gyroctl.errors import ConfigError, ParameterError
+    from gyroctl.errors import ParameterError
     from gyroctl.output import output_folder, write_csv, write_run_record
 
     config, scenario = _scenario(args)
     try:
         resp = scenario.simulate()
     except ParameterError as exc:
-        raise ConfigError(f"{config.path or 'config'}: simulation.{exc.field} = "
-                          f"{exc.value!r}: must {exc.reason}") from None
+        raise config.error("simulation", exc) from None
     metrics = {
         "controller": scenario.design.kind,
         "diverged": resp.diverged,
@@ -310,7 +309,7 @@ def _cmd_gain_map(args) -> int:
     settings = gain_settings(config, scenario)
     m = config.table("lmi.map")
     nx, ny = (int(v) for v in m["resolution"])
-    from gyroctl.errors import ConfigError, ParameterError
+    from gyroctl.errors import ParameterError
 
     try:
         gmap = gain_map(scenario.design, m["x_gain"], np.linspace(*m["x_range"], nx),
@@ -318,9 +317,7 @@ def _cmd_gain_map(args) -> int:
                         decay_rate=settings.decay_rate,
                         boundary_layer=analysis.boundary_layer)
     except ParameterError as exc:
-        source = config.path or "config"
-        raise ConfigError(f"{source}: lmi.map.{exc.field} = {exc.value!r}: must "
-                          f"{exc.reason}") from None
+        raise config.error("lmi.map", exc) from None
     with output_folder(args.out, force=args.force) as tmp:
         with (tmp / "gain_map.csv").open("w", encoding="utf-8") as fh:
             fh.write(f"{m['x_gain']},{m['y_gain']},status,surface_decay_rate,hinf_bound\n")

@@ -397,6 +397,30 @@ class Config:
         default=PAPER_PARAMETERS
     )
 
+    @property
+    def source(self) -> str:
+        """Where the config came from, for error messages (the file, or ``"config"``)."""
+        return str(self.path) if self.path else "config"
+
+    def error(self, table: str, exc: ParameterError, key: str | None = None) -> ConfigError:
+        """The config error for a value an object rejected, naming ``table.key``.
+
+        Parameters
+        ----------
+        table : str
+            The dotted table the value came from.
+        exc : ParameterError
+            The rejection (its field, value and reason).
+        key : str, optional
+            The config key, when it differs from ``exc.field`` (a Python name).
+
+        Returns
+        -------
+        ConfigError
+        """
+        return ConfigError(f"{self.source}: {table}.{key or exc.field} = {_show(exc.value)}: "
+                           f"must {exc.reason}")
+
     def table(self, name: str) -> dict:
         """The resolved values of table ``name`` (a dotted name)."""
         node = self.resolved

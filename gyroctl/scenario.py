@@ -12,7 +12,7 @@ import dataclasses
 from dataclasses import dataclass
 
 from gyroctl.config import Config
-from gyroctl.errors import ConfigError, ParameterError
+from gyroctl.errors import ParameterError
 from gyroctl.laws.design import CONFIG_KEYS, ControllerDesign
 from gyroctl.parameters import DimensionlessParameters, as_dimensionless
 from gyroctl.simulation import ClosedLoopResponse, SimulationSettings, simulate
@@ -68,16 +68,13 @@ class Scenario:
         ConfigError
             If a value is rejected, naming ``table.key`` and the value.
         """
-        source = str(config.path) if config.path else "config"
         plant = as_dimensionless(config.gyroscope)
 
         def build(table, factory, rename=lambda f: f):
             try:
                 return factory()
             except ParameterError as exc:
-                key = rename(exc.field)
-                raise ConfigError(f"{source}: {table}.{key} = {exc.value!r}: must "
-                                  f"{exc.reason}") from None
+                raise config.error(table, exc, rename(exc.field)) from None
 
         ctrl = config.table("controller")
         design = build("controller", lambda: ControllerDesign.from_config(ctrl, plant),

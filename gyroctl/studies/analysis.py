@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from gyroctl.config import Config, load_config
-from gyroctl.errors import ConfigError, ParameterError
+from gyroctl.errors import ParameterError
 from gyroctl.jsonio import write_json
 from gyroctl.laws.design import KINDS, ControllerDesign
 from gyroctl.linear import (
@@ -95,30 +95,27 @@ class AnalysisSettings:
         """
         from gyroctl.scenario import Scenario
 
-        source = str(config.path) if config.path else "config"
         design = Scenario.from_config(config).design  # validates [controller] et al.
         an = config.table("analysis")
         unc = config.table("uncertainty")
-
-        def fail(key, value, reason):
-            return ConfigError(f"{source}: {key} = {value!r}: must {reason}")
-
         try:
             grid = GridSettings(**{k: an[k] for k in _GRID_KEYS})
         except ParameterError as exc:
-            raise fail(f"analysis.{exc.field}", exc.value, exc.reason) from None
+            raise config.error("analysis", exc) from None
         lo, hi, count = an["omega_z_sweep"]
+        sweep = an["omega_z_sweep"]
         if not (count == int(count) and 2 <= count <= 10_001):
-            raise fail("analysis.omega_z_sweep", an["omega_z_sweep"],
-                       "be [min, max, count] with count an integer from 2 to 10001")
+            raise config.error("analysis", ParameterError(
+                "omega_z_sweep", sweep,
+                "be [min, max, count] with count an integer from 2 to 10001")) from None
         if lo > hi:
-            raise fail("analysis.omega_z_sweep", an["omega_z_sweep"],
-                       "be [min, max, count] with min <= max")
+            raise config.error("analysis", ParameterError(
+                "omega_z_sweep", sweep, "be [min, max, count] with min <= max")) from None
         try:
             box = UncertainBox(nominal=design.model, omega_z=tuple(unc["omega_z"]),
                                **{k: unc[k] for k in RELATIVE_ENTRIES})
         except ParameterError as exc:
-            raise fail(f"uncertainty.{exc.field}", exc.value, exc.reason) from None
+            raise config.error("uncertainty", exc) from None
         return cls(design, an["boundary_layer"], grid, np.linspace(lo, hi, int(count)),
                    box, unc["samples"], unc["seed"], unc["points_per_decade"])
 
