@@ -31,8 +31,8 @@ import numba
 import numpy as np
 
 from gyroctl.engine import run_loop
-from gyroctl.laws import ControllerDesign, global_offset
-from gyroctl.laws import controllers as C
+from gyroctl.laws import ControllerDesign
+from gyroctl.laws import paper as C
 from gyroctl.parameters import PAPER_DIMENSIONLESS
 from gyroctl.sources import Disturbance, Reference
 from gyroctl.systems import closed_loop
@@ -46,7 +46,7 @@ def scenario(t_final: float = T_FINAL):
     """The benchmark's loop: design, controller, plant, reference, disturbance samples."""
     design = ControllerDesign(kind="nbpidgsmfc")
     reference = Reference()
-    controller = design.controller(global_offset(design, np.zeros(4), reference.evaluate(0.0)))
+    controller = design.controller(np.zeros(4), reference)
     n_steps = round(t_final / STEP)
     samples = Disturbance().samples(n_steps + 1, 0)
     return design, controller, PAPER_DIMENSIONLESS, reference, samples, n_steps
@@ -108,11 +108,18 @@ def numpy_fused(controller, plant, reference, samples, n_steps, h=STEP):
 
 
 # -- yardstick 2: one compiled function, the laws fused in by hand ---------------------
+# Offsets into p, bound once from the layout (numba compiles them in as constants).
+_C1, _L1, _L2, _K, _F0 = C.P_C1, C.P_LAMBDA1, C.P_LAMBDA2, C.P_K, C.P_F0
+_GRID, _WIDTH, _SCALE, _AXIS = C.P_RBF_GRID, C.P_RBF_WIDTH, C.P_RBF_SCALE, C.P_RBF_AXIS
+_RATE_W, _RATE_T, _DELTA = C.P_F, C.P_GAMMA, C.P_DELTA
+_CENTRES, _FWIDTH = C.P_FUZZY_CENTRES, C.P_FUZZY_WIDTH
+
+
 @numba.njit(cache=False)  # compiled before timing; the test loads this file as another module
 def _fused_rhs(t, x, d, p, pl, ref, dx, fac):
-    c1, l1, l2, k = p[0], p[1], p[2], p[3]
-    g = int(p[19])
-    inv_w2 = 1.0 / (p[21] * p[21])
+    c1, l1, l2, k = p[_C1], p[_L1], p[_L2], p[_K]
+    g = int(p[_GRID])
+    inv_w2 = 1.0 / (p[_WIDTH] * p[_WIDTH])
     decay = math.exp(-k * t)
     qd0 = ref[0] * math.sin(ref[2] * t)
     qd1 = ref[1] * math.sin(ref[3] * t)
@@ -120,13 +127,13 @@ def _fused_rhs(t, x, d, p, pl, ref, dx, fac):
     dqd1 = ref[1] * ref[3] * math.cos(ref[3] * t)
     e0, e1 = x[0] - qd0, x[1] - qd1
     de0, de1 = x[2] - dqd0, x[3] - dqd1
-    f0, f1 = p[4] * decay, p[5] * decay
+    f0, f1 = p[_F0] * decay, p[_F0 + 1] * decay
     s0 = 2.0 * de0 + (c1 + l1) * e0 + l2 * x[4] - f0
     s1 = 2.0 * de1 + (c1 + l1) * e1 + l2 * x[5] - f1
     e1e2 = e0 * (de0 + c1 * e0) + e1 * (de1 + c1 * e1)
-    z = (x[0] / p[22], x[1] / p[23], x[2] / p[24], x[3] / p[25])
+    z = (x[0] / p[_SCALE], x[1] / p[_SCALE + 1], x[2] / p[_SCALE + 2], x[3] / p[_SCALE + 3])
     for a in range(g):
-        c = p[31 + a]
+        c = p[_AXIS + a]
         for i in range(4):
             fac[i * g + a] = math.exp(-((z[i] - c) ** 2) * inv_w2)
     g0 = 0.0
@@ -139,22 +146,22 @@ def _fused_rhs(t, x, d, p, pl, ref, dx, fac):
                     phi = fac[i0] * fac[g + i1] * fac[2 * g + i2] * fac[3 * g + i3]
                     g0 += x[w] * phi
                     g1 += x[w + 1] * phi
-                    dx[w] = p[9] * phi * s0
-                    dx[w + 1] = p[9] * phi * s1
+                    dx[w] = p[_RATE_W] * phi * s0
+                    dx[w + 1] = p[_RATE_W] * phi * s1
                     w += 2
     hh = np.empty(2)
     for axis in range(2):
         s = s0 if axis == 0 else s1
-        m0 = math.exp(-(((s - p[28]) / p[27]) ** 2))
-        m1 = math.exp(-(((s - p[29]) / p[27]) ** 2))
-        m2 = math.exp(-(((s - p[30]) / p[27]) ** 2))
+        m0 = math.exp(-(((s - p[_CENTRES]) / p[_FWIDTH]) ** 2))
+        m1 = math.exp(-(((s - p[_CENTRES + 1]) / p[_FWIDTH]) ** 2))
+        m2 = math.exp(-(((s - p[_CENTRES + 2]) / p[_FWIDTH]) ** 2))
         tot = m0 + m1 + m2
         o = w + 3 * axis
         hh[axis] = (x[o] * m0 + x[o + 1] * m1 + x[o + 2] * m2) / tot
-        dx[o] = p[10] * s * m0 / tot
-        dx[o + 1] = p[10] * s * m1 / tot
-        dx[o + 2] = p[10] * s * m2 / tot
-    sing = e1e2 / (s0 * s0 + s1 * s1 + p[7] * p[7])
+        dx[o] = p[_RATE_T] * s * m0 / tot
+        dx[o + 1] = p[_RATE_T] * s * m1 / tot
+        dx[o + 2] = p[_RATE_T] * s * m2 / tot
+    sing = e1e2 / (s0 * s0 + s1 * s1 + p[_DELTA] * p[_DELTA])
     ddqd0 = -ref[0] * ref[2] * ref[2] * math.sin(ref[2] * t)
     ddqd1 = -ref[1] * ref[3] * ref[3] * math.sin(ref[3] * t)
     u0 = -g0 + ddqd0 - 0.5 * ((c1 + l1) * de0 + l2 * e0 + k * f0 + s0 * sing + hh[0])
@@ -173,7 +180,7 @@ def _fused_loop(x0, p, pl, ref, samples, n_steps, h):
     x = x0.copy()
     xt = np.empty(n)
     ks = np.empty((4, n))
-    fac = np.empty(4 * int(p[19]))
+    fac = np.empty(4 * int(p[_GRID]))
     out = np.empty((n_steps + 1, 2))
     out[0, 0] = x[0]
     out[0, 1] = x[1]

@@ -38,7 +38,9 @@ from gyroctl.plant import (
 _LAZY = {
     "Controller": "gyroctl.laws.design",
     "ControllerDesign": "gyroctl.laws.design",
-    "global_offset": "gyroctl.laws.design",
+    "global_offset": "gyroctl.laws.paper",
+    "SPEC": "gyroctl.spec",
+    "controller_kinds": "gyroctl.spec",
     "Reference": "gyroctl.sources",
     "Disturbance": "gyroctl.sources",
     "closed_loop": "gyroctl.systems",

@@ -24,7 +24,7 @@ import numpy as np
 
 from gyroctl.engine import run_loop
 from gyroctl.errors import ParameterError
-from gyroctl.laws.design import Controller, ControllerDesign, global_offset
+from gyroctl.laws.design import Controller, ControllerDesign, as_design
 from gyroctl.metrics import METRIC_KEYS
 from gyroctl.parameters import (
     PAPER_DIMENSIONLESS,
@@ -32,7 +32,7 @@ from gyroctl.parameters import (
     PhysicalParameters,
     as_dimensionless,
 )
-from gyroctl.simulation import SimulationSettings, run_metrics
+from gyroctl.simulation import SimulationSettings, run_metrics, warn_no_steady_state
 from gyroctl.sources import Disturbance, Reference
 
 __all__ = ["BatchResult", "simulate_batch"]
@@ -98,7 +98,7 @@ def _per_run(value, n: int, name: str):
 
 
 def simulate_batch(
-    controller: Controller | ControllerDesign | Sequence,
+    controller: Controller | ControllerDesign | str | Sequence,
     n_runs: int,
     *,
     plants: PhysicalParameters | DimensionlessParameters | Sequence | None = None,
@@ -115,16 +115,20 @@ def simulate_batch(
 
     Parameters
     ----------
-    controller : Controller, ControllerDesign, or a sequence of ``n_runs`` of them
-        The controller of every run, or one per run (a gain scan). A design's global
-        offset is computed from that run's initial state.
+    controller : Controller, ControllerDesign, str, or a sequence of ``n_runs`` of them
+        The controller of every run, or one per run (a gain scan); a kind takes its
+        defaults. A design's global offset is computed from that run's initial state,
+        and a design whose ``model`` is ``None`` takes that run's plant as its nominal
+        model: in a Monte Carlo over plants, pin the nominal with
+        ``design.replace(model=nominal)``.
     n_runs : int
         Number of runs ``N``.
     plants : parameters, or a sequence of ``n_runs`` of them, optional
         True plant of every run or of each (a parameter Monte Carlo); default the
         paper's.
     x0s : array_like, optional
-        Initial plant state, ``(4,)`` for all or ``(N, 4)`` per run; default zero.
+        Initial plant state, ``(4,)`` for all or ``(N, 4)`` per run; default
+        ``settings.x0`` (zero).
     reference : Reference, optional
         Default: the paper's.
     disturbance : Disturbance, optional
@@ -132,7 +136,7 @@ def simulate_batch(
     settings : SimulationSettings, optional
         Horizon, step, method (the engine is always the fast one).
     workers : int, optional
-        Threads; default ``os.cpu_count()``.
+        Threads, >= 1; default ``os.cpu_count()``.
     trajectories : bool
         Keep ``q``, ``e`` and ``u`` of every run, every ``decimate`` steps.
     decimate : int
@@ -143,27 +147,35 @@ def simulate_batch(
     Returns
     -------
     BatchResult
+
+    Warns
+    -----
+    UserWarning
+        If ``t_final <= transient``: the steady-state metrics are ``None``.
     """
     if isinstance(n_runs, bool) or not isinstance(n_runs, int | np.integer) or n_runs < 1:
         raise ParameterError("n_runs", n_runs, "be an integer >= 1")
     if isinstance(decimate, bool) or not isinstance(decimate, int | np.integer) \
             or decimate < 1:
         raise ParameterError("decimate", decimate, "be an integer >= 1")
+    if workers is not None and (isinstance(workers, bool)
+                                or not isinstance(workers, int | np.integer) or workers < 1):
+        raise ParameterError("workers", workers, "be an integer >= 1 (or None: all cores)")
     settings = settings or SimulationSettings()
+    warn_no_steady_state(settings)
     reference = reference or Reference()
     disturbance = disturbance or Disturbance()
     controllers = _per_run(controller, n_runs, "controller")
     plant_list = [as_dimensionless(p) for p in _per_run(plants or PAPER_DIMENSIONLESS,
                                                          n_runs, "plants")]
-    x0_arr = np.zeros(4) if x0s is None else np.asarray(x0s, dtype=float)
+    x0_arr = np.asarray(settings.x0 if x0s is None else x0s, dtype=float)
     if x0_arr.shape == (4,):
         x0_arr = np.tile(x0_arr, (n_runs, 1))
     if x0_arr.shape != (n_runs, 4) or not np.all(np.isfinite(x0_arr)):
         raise ParameterError("x0s", f"shape {x0_arr.shape}", f"be (4,) or ({n_runs}, 4), finite")
-    sps = settings.steps_per_sample(disturbance.sample_time)
+    sps = settings.steps_per_sample(disturbance)
     n_steps = settings.n_steps
     n_samples = -(-n_steps // sps) + 1
-    ref0 = reference.evaluate(0.0)
     ref_vec = reference.as_array()
     # Controller states at step floor(0.75 N) and at the end: all theta_drift needs.
     state_decimate = max(int(np.floor(0.75 * n_steps)), 1)
@@ -178,12 +190,13 @@ def simulate_batch(
         traj = {name: np.full((n_runs, 2, n_keep), np.nan) for name in ("q", "e", "u")}
 
     def one(i: int) -> None:
-        c = controllers[i]
+        c = as_design(controllers[i])
+        plant = plant_list[i]
         if isinstance(c, ControllerDesign):
-            c = c.controller(global_offset(c, x0_arr[i], ref0))
+            c = c.controller(x0_arr[i], reference, plant=plant)
         elif not isinstance(c, Controller):
-            raise ParameterError("controller", c, "be a Controller or ControllerDesign")
-        plant = plant_list[i] if isinstance(plant_list[i], DimensionlessParameters) else None
+            raise ParameterError("controller", c,
+                                 "be a kind, a Controller or a ControllerDesign")
         samples = disturbance.samples(n_samples, i)
         raw = run_loop(c, plant.as_array(), x0_arr[i], ref_vec, samples, steps_per_sample=sps,
                        step=settings.step, n_steps=n_steps, method=settings.method,

@@ -3,7 +3,9 @@
 Conventions shared by every command (see :mod:`gyroctl.errors`, :mod:`gyroctl.jsonio`,
 :mod:`gyroctl.output` and :mod:`gyroctl.config`, where each is kept):
 
-* ``--config FILE`` reads a TOML file validated against the whole schema;
+* ``--config FILE`` reads a TOML file validated against the whole spec; a key that has
+  no effect on the command's controller kinds is an error (exit 2) naming every such
+  key;
 * ``--json`` prints one strict JSON object on standard output (no ``NaN``; undefined
   values are ``null``);
 * exit codes: 0 success, 1 a negative result, 2 a user error (one line on standard
@@ -18,6 +20,7 @@ from __future__ import annotations
 import argparse
 import sys
 import traceback
+import warnings
 from collections.abc import Callable, Sequence
 
 from gyroctl._version import __version__
@@ -138,10 +141,10 @@ def _add_engine(parser: argparse.ArgumentParser) -> None:
                         help="simulation engine (default: [simulation] engine)")
 
 
-def _scenario(args):
+def _scenario(args, kinds=None):
     from gyroctl.scenario import Scenario
 
-    config = load_config(args.config)
+    config = load_config(args.config, kinds=kinds)
     scenario = Scenario.from_config(config)
     if getattr(args, "engine", None):
         import dataclasses
@@ -216,10 +219,11 @@ def _cmd_reproduce(args) -> int:
     import time
 
     from gyroctl.output import output_folder, write_run_record
+    from gyroctl.spec import PAPER_KINDS
     from gyroctl.studies.reproduce import reproduce, write_reproduction
 
     start = time.perf_counter()
-    config, scenario = _scenario(args)
+    config, scenario = _scenario(args, PAPER_KINDS)
     rep = reproduce(config) if not args.engine else _reproduce_with(config, scenario)
     with output_folder(args.out, force=args.force) as tmp:
         files = write_reproduction(rep, tmp)
@@ -248,10 +252,11 @@ def _cmd_analyze(args) -> int:
     import time
 
     from gyroctl.output import output_folder, write_run_record
+    from gyroctl.spec import PAPER_KINDS
     from gyroctl.studies.analysis import analyze, summary_lines, write_analysis
 
     start = time.perf_counter()
-    config = load_config(args.config)
+    config = load_config(args.config, kinds=PAPER_KINDS)
     with output_folder(args.out, force=args.force) as tmp:
         result = analyze(config)
         files = write_analysis(result, tmp)
@@ -269,7 +274,7 @@ def _cmd_analyze(args) -> int:
 
 
 def _cmd_config(args) -> int:
-    sys.stdout.write(default_config_text())
+    sys.stdout.write(default_config_text(args.kind))
     return ExitCode.OK
 
 
@@ -314,7 +319,7 @@ def _cmd_gain_map(args) -> int:
     try:
         gmap = gain_map(scenario.design, m["x_gain"], np.linspace(*m["x_range"], nx),
                         m["y_gain"], np.linspace(*m["y_range"], ny),
-                        decay_rate=settings.decay_rate,
+                        decay_rate=settings.decay_rate, plant=scenario.plant,
                         boundary_layer=analysis.boundary_layer)
     except ParameterError as exc:
         raise config.error("lmi.map", exc) from None
@@ -345,7 +350,13 @@ def _build_parser() -> _Parser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
 
-    p = sub.add_parser("config", help="print the complete default config, with comments")
+    from gyroctl.spec import controller_kinds
+
+    p = sub.add_parser("config", help="print the complete default config, with comments; "
+                       "keys the kind does not use are commented out")
+    p.add_argument("--kind", choices=controller_kinds(), default=None,
+                   help="write the config for this controller kind (default: the "
+                   "default kind)")
     p.set_defaults(handler=_cmd_config)
 
     p = sub.add_parser("model", help="gyroscope parameters and modal figures")
@@ -400,8 +411,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = _build_parser()
     args = parser.parse_args(argv)
     handler: Callable[[argparse.Namespace], int] = args.handler
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        # A warning is one line on standard error, like an error, without a source line.
+        print(f"gyroctl {args.command}: warning: {message}", file=sys.stderr)
+
     try:
-        return int(handler(args))
+        with warnings.catch_warnings():
+            warnings.simplefilter("default", UserWarning)
+            warnings.showwarning = show
+            return int(handler(args))
     except GyroctlError as exc:
         print(f"gyroctl {args.command}: error: {exc}", file=sys.stderr)
         return int(exc.exit_code)

@@ -219,16 +219,22 @@ def run_loop(
     decimate : int
         Record the controller states every this many steps.
     initial_controller_state, parameters : numpy.ndarray, optional
-        Override the controller's initial state and parameter vector.
+        Override the controller's initial state and parameter vector (of the same
+        lengths).
 
     Returns
     -------
     EngineRun
+
+    Raises
+    ------
+    ParameterError
+        If an override does not have the length the law reads and writes.
     """
-    xc0 = controller.initial_state if initial_controller_state is None else initial_controller_state
-    p = controller.parameters if parameters is None else parameters
-    xc0 = np.ascontiguousarray(xc0, dtype=float)
-    p = np.ascontiguousarray(p, dtype=float)
+    # The compiled law trusts the lengths of p and xc: check them before it runs.
+    xc0 = (controller.initial_state if initial_controller_state is None
+           else controller.check_state(initial_controller_state))
+    p = controller.parameters if parameters is None else controller.check_parameters(parameters)
     dist = np.ascontiguousarray(disturbance, dtype=float)
     needed = -(-n_steps // steps_per_sample)
     if dist.shape[0] < needed or dist.shape[1:] != (2,):

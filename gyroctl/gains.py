@@ -25,8 +25,11 @@ from dataclasses import dataclass
 import cvxpy as cp
 import numpy as np
 
+from gyroctl.errors import ParameterError
 from gyroctl.laws.design import ControllerDesign
+from gyroctl.laws.paper import fuzzy_reach
 from gyroctl.lmi import SOLVERS, CheckResult, _solve, decay_rate_lmi, max_decay_rate
+from gyroctl.spec import MAP_GAINS, SPEC, record
 
 __all__ = [
     "CHECK_NAMES",
@@ -47,35 +50,39 @@ __all__ = [
 CHECK_NAMES = ("surface_decay", "robust_stability", "hinf_bound", "switching_gain")
 
 
-@dataclass(frozen=True)
+@record(SPEC, "lmi")
 class GainCheckSettings:
     """Settings of the gain checks (the ``[lmi]`` config table).
 
-    Parameters
-    ----------
-    decay_rate : float
-        Required decay rate [1 per dimensionless time unit]. Default 0.05: the
-        paper's gains put the slow surface pole at -0.091, so the default sits below
-        it, and ``exp(-0.05 t)`` still falls to ``e^-1`` within the paper's 20-unit
-        horizon.
-    disturbance_bound : pair of float or None
-        Per-axis bound of ``|d_i|`` [force units]; ``None`` takes 3 times the
-        gaussian ``std`` per axis (a 3-sigma bound, exceeded by 0.27 % of samples) or
-        the exact bound of a deterministic disturbance.
-    approximation_bound : float
-        ``eps_b``, a bound of the RBF approximation error ``||eps||`` [force units];
-        the paper calls it arbitrarily small and gives no value; default 0.
-    fuzzy_bound : float
-        ``sigma_b``, a bound of the fuzzy approximation error [force units]; default
-        0, but a continuous fuzzy basis cannot approximate ``rho S / ||S||`` within
-        less than the jump it smooths, so the check uses at least the fuzzy term's
-        reach (see :func:`switching_gain_check`).
+    The default ``decay_rate`` 0.05 sits below the paper's slow surface pole (-0.091),
+    and ``exp(-0.05 t)`` still falls to ``e^-1`` within the paper's 20-unit horizon. A
+    negative ``disturbance_bound`` entry takes 3 times the gaussian ``std`` of that
+    axis (a 3-sigma bound, exceeded by 0.27 % of samples) or the exact bound of a
+    deterministic disturbance (:meth:`resolved`). A continuous fuzzy basis cannot
+    approximate ``rho S / ||S||`` within less than the jump it smooths, so the
+    switching check uses at least the fuzzy term's reach for ``fuzzy_bound`` (see
+    :func:`switching_gain_check`).
+
+    {parameters}
     """
 
-    decay_rate: float = 0.05
-    disturbance_bound: tuple[float, float] | None = None
-    approximation_bound: float = 0.0
-    fuzzy_bound: float = 0.0
+    def resolved(self, disturbance) -> GainCheckSettings:
+        """These settings with a negative ``disturbance_bound`` entry taken from
+        ``disturbance`` (:meth:`gyroctl.sources.Disturbance.bound`).
+
+        Parameters
+        ----------
+        disturbance : Disturbance
+            The disturbance of the scenario.
+
+        Returns
+        -------
+        GainCheckSettings
+        """
+        derived = disturbance.bound()
+        bound = tuple(d if g < 0 else g
+                      for g, d in zip(self.disturbance_bound, derived, strict=True))
+        return self.replace(disturbance_bound=bound)
 
 
 def surface_matrix(design: ControllerDesign) -> np.ndarray:
@@ -97,8 +104,8 @@ def surface_matrix(design: ControllerDesign) -> np.ndarray:
     numpy.ndarray
         ``(2, 2)`` [1 per time unit]; both axes have the same matrix.
     """
-    c = design.backstepping_gain + design.proportional_gain
-    return np.array([[0.0, 1.0], [-design.integral_gain / 2.0, -c / 2.0]])
+    c = design.c1 + design.lambda1
+    return np.array([[0.0, 1.0], [-design.lambda2 / 2.0, -c / 2.0]])
 
 
 def surface_decay_check(design: ControllerDesign, decay_rate: float, *,
@@ -132,16 +139,6 @@ def surface_decay_check(design: ControllerDesign, decay_rate: float, *,
                        at_rate.solver, f"decay rate {decay_rate:g} not certified "
                        f"({at_rate.message}); largest certified "
                        f"{'none' if value is None else format(value, '.6g')}")
-
-
-def fuzzy_reach(design: ControllerDesign) -> float:
-    """The largest ``|h_hat(S)|`` the fuzzy term can produce with ``theta0`` [force units].
-
-    A normalised basis gives a convex combination of ``theta0``, so the reach is
-    ``max |theta0_m|``; an unnormalised one can add them, up to ``sum |theta0_m|``.
-    """
-    theta = np.abs(np.asarray(design.theta0))
-    return float(theta.max() if design.fuzzy_normalised else theta.sum())
 
 
 def switching_gain_check(
@@ -195,7 +192,7 @@ def switching_gain_check(
         sigma_b = max(fuzzy_bound, available)
         what = f"fuzzy reach {available:g}"
     else:
-        available = design.switching_gain
+        available = design.rho
         sigma_b = 0.0
         what = f"rho = {available:g}"
     vertices = [np.array([sx * bound[0], sy * bound[1]]) for sx in (-1, 1) for sy in (-1, 1)]
@@ -224,6 +221,8 @@ def switching_gain_check(
 def _vertex_loops(design: ControllerDesign, box, boundary_layer: float):
     from gyroctl.linear import linear_loop
 
+    # The controller keeps its nominal model at every vertex.
+    design = design.replace(model=design.model or box.nominal)
     return [linear_loop(design, box.parameters(v), boundary_layer=boundary_layer)
             for v in box.vertices()]
 
@@ -375,7 +374,7 @@ def run_checks(config, *, solvers: Sequence[str] = SOLVERS) -> GainReport:
     checks = [
         surface_decay_check(design, settings.decay_rate, solvers=solvers),
         robust_stability_check(design, analysis.box, boundary_layer=phi, solvers=solvers),
-        hinf_bound_check(design, boundary_layer=phi, solvers=solvers),
+        hinf_bound_check(design, scenario.plant, boundary_layer=phi, solvers=solvers),
         switching_gain_check(design, settings.disturbance_bound,
                              approximation_bound=settings.approximation_bound,
                              fuzzy_bound=settings.fuzzy_bound, solvers=solvers),
@@ -385,9 +384,6 @@ def run_checks(config, *, solvers: Sequence[str] = SOLVERS) -> GainReport:
 
 def gain_settings(config, scenario) -> GainCheckSettings:
     """The ``[lmi]`` settings, with the disturbance bound resolved.
-
-    A negative ``disturbance_bound`` entry (the default) takes the bound of the
-    ``[disturbance]`` table: 3 ``std`` for a gaussian (3-sigma), exact otherwise.
 
     Parameters
     ----------
@@ -400,18 +396,11 @@ def gain_settings(config, scenario) -> GainCheckSettings:
     -------
     GainCheckSettings
     """
-    lmi = config.table("lmi")
-    derived = scenario.disturbance.bound()
-    given = lmi["disturbance_bound"]
-    bound = tuple(d if g < 0 else g for g, d in zip(given, derived, strict=True))
-    return GainCheckSettings(decay_rate=lmi["decay_rate"], disturbance_bound=bound,
-                             approximation_bound=lmi["approximation_bound"],
-                             fuzzy_bound=lmi["fuzzy_bound"])
-
-
-MAP_GAINS = ("c1", "lambda1", "lambda2", "rho")
-"""Gains a map can vary: those the surface and linearised-loop checks depend on
-(``rho`` only for the fixed-gain kinds; the fuzzy kind's linearisation uses theta0)."""
+    try:
+        settings = GainCheckSettings(**config.given_values("lmi"))
+    except ParameterError as exc:
+        raise config.error("lmi", exc) from None
+    return settings.resolved(scenario.disturbance)
 
 
 @dataclass(frozen=True)
@@ -460,6 +449,7 @@ def gain_map(
     y_values,
     *,
     decay_rate: float,
+    plant=None,
     boundary_layer: float = 1.0,
     solvers: Sequence[str] = SOLVERS,
 ) -> GainMap:
@@ -475,6 +465,8 @@ def gain_map(
         Grid values of each gain.
     decay_rate : float
         Required surface decay rate [1 per time unit].
+    plant : PhysicalParameters or DimensionlessParameters, optional
+        The plant of the linearised loops (default: the design's nominal model).
     boundary_layer : float, optional
         ``phi`` of the linearised switching term [surface units].
     solvers : sequence of str, optional
@@ -486,15 +478,13 @@ def gain_map(
     """
     import time
 
-    from gyroctl.errors import ParameterError
-    from gyroctl.laws.design import CONFIG_KEYS
-
     for field_name, key in (("x_gain", x_gain), ("y_gain", y_gain)):
         if key not in MAP_GAINS:
             raise ParameterError(field_name, key, "be one of " + ", ".join(MAP_GAINS))
-        if key == "rho" and design.has_fuzzy:
-            raise ParameterError(field_name, key, "not be rho for nbpidgsmfc (its "
-                                 "linearised switching uses theta0, not rho)")
+        if not design.uses(key):
+            raise ParameterError(field_name, key, f"be a gain that {design.kind} uses "
+                                 "(its linearised switching uses theta0, not rho)"
+                                 if key == "rho" else f"be a gain that {design.kind} uses")
     if x_gain == y_gain:
         raise ParameterError("y_gain", y_gain, "differ from x_gain")
     start = time.perf_counter()
@@ -505,8 +495,7 @@ def gain_map(
     for j, yv in enumerate(ys):
         for i, xv in enumerate(xs):
             try:
-                d = design.replace(**{CONFIG_KEYS[x_gain]: float(xv),
-                                      CONFIG_KEYS[y_gain]: float(yv)})
+                d = design.replace(**{x_gain: float(xv), y_gain: float(yv)})
             except ParameterError as exc:
                 status[j, i] = f"invalid ({exc.field})"
                 continue
@@ -516,7 +505,7 @@ def gain_map(
                                      solvers=solvers)
             sd = max_decay_rate(surface_matrix(d), name="surface_decay", rel_tol=1e-3,
                                 solvers=solvers)
-            hb = hinf_bound_check(d, boundary_layer=boundary_layer, solvers=solvers)
+            hb = hinf_bound_check(d, plant, boundary_layer=boundary_layer, solvers=solvers)
             if sd.feasible:
                 rate[j, i] = sd.value
             if hb.feasible:

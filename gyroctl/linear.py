@@ -51,7 +51,7 @@ the laws written once.
 
 Loop figures
 ------------
-:func:`analyse_loop` gives the closed-loop poles and, for an asymptotically stable
+:func:`analyze_loop` gives the closed-loop poles and, for an asymptotically stable
 loop only, the margins and norms: loop transfer broken at the plant input
 ``L = -K G_u`` (negative-feedback convention, ``S = (I + L)^-1``), per-channel gain and
 phase margins (:func:`control.stability_margins` on each SISO loop with the other
@@ -72,7 +72,8 @@ import control
 import numpy as np
 
 from gyroctl.errors import ParameterError
-from gyroctl.laws.design import KINDS, ControllerDesign
+from gyroctl.laws.design import ControllerDesign, as_design
+from gyroctl.laws.paper import switching_slope
 from gyroctl.parameters import (
     PAPER_DIMENSIONLESS,
     DimensionlessParameters,
@@ -80,16 +81,16 @@ from gyroctl.parameters import (
     as_dimensionless,
 )
 from gyroctl.plant import ModalAnalysis, gyroscope_statespace, modal_analysis
+from gyroctl.spec import PAPER_KINDS, SPEC, record
 
 __all__ = [
-    "LINEARISATION",
     "DiskMargin",
     "GridSettings",
     "LinearLoop",
     "LoopAnalysis",
     "PlantAnalysis",
-    "analyse_loop",
-    "analyse_plant",
+    "analyze_loop",
+    "analyze_plant",
     "design_loops",
     "disk_margin",
     "frequency_grid",
@@ -103,28 +104,6 @@ __all__ = [
     "siso_margins",
     "switching_slope",
 ]
-
-LINEARISATION = {
-    "bpidgsmc": (
-        "regulation about qd = 0 (e = q); global term f = 0 (exogenous, decaying); "
-        "singular term S e1'e2/(|S|^2+delta^2) dropped (cubic); switching rho S/max(|S|,"
-        "phi) replaced by rho S/phi, phi = boundary_layer; Gamma_hat = -M_n q' - K_n q "
-        "with the nominal model"
-    ),
-    "nbpidgsmc": (
-        "regulation about qd = 0 (e = q); global term f = 0 (exogenous, decaying); "
-        "singular term S e1'e2/(|S|^2+delta^2) dropped (cubic); switching rho S/max(|S|,"
-        "phi) replaced by rho S/phi, phi = boundary_layer; RBF weights frozen at "
-        "W_hat(0) = 0, so Gamma_hat = 0"
-    ),
-    "nbpidgsmfc": (
-        "regulation about qd = 0 (e = q); global term f = 0 (exogenous, decaying); "
-        "singular term S e1'e2/(|S|^2+delta^2) dropped (cubic); fuzzy term theta'psi(S) "
-        "linearised at S = 0 with theta_hat frozen at theta0 (slope d(theta0'psi)/dS at "
-        "0); RBF weights frozen at W_hat(0) = 0, so Gamma_hat = 0"
-    ),
-}
-"""The linearisation of each loop, as the short text written in ``analysis.json``."""
 
 _Q = ("q[0]", "q[1]")
 _U = ("u[0]", "u[1]")
@@ -140,43 +119,20 @@ _STABILITY_MARGIN = 1e-8
 
 # -- frequency grids --------------------------------------------------------------------
 
-@dataclass(frozen=True)
+@record(SPEC, "analysis", fields=("omega_min", "omega_max", "points_per_decade",
+                                  "resonance_points", "resonance_span", "damping_threshold"))
 class GridSettings:
     """Settings of a resonance-aware frequency grid (see :func:`frequency_grid`).
 
-    Parameters
-    ----------
-    omega_min, omega_max : float
-        Range of the log grid [rad per time unit].
-    points_per_decade : int
-        Points per decade of the log grid [-].
-    resonance_points : int
-        Points across each lightly damped pole's peak [-].
-    resonance_span : float
-        Half-width of the dense part around a pole, in damping widths ``zeta wn`` [-].
-    damping_threshold : float
-        Poles with a damping ratio below this get a dense grid [-].
+    The grid keys of the ``[analysis]`` table.
+
+    {parameters}
     """
 
-    omega_min: float = 1e-2
-    omega_max: float = 1e4
-    points_per_decade: int = 50
-    resonance_points: int = 201
-    resonance_span: float = 20.0
-    damping_threshold: float = 0.1
-
-    def __post_init__(self):
-        for name in ("omega_min", "omega_max", "resonance_span", "damping_threshold"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ParameterError(name, value, "be a finite number > 0")
+    def _check(self):
         if not self.omega_max > self.omega_min:
             raise ParameterError("omega_max", self.omega_max,
                                  f"be > omega_min = {self.omega_min!r}")
-        for name, low in (("points_per_decade", 2), ("resonance_points", 3)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < low:
-                raise ParameterError(name, value, f"be an integer >= {low}")
 
     def grid(self, *sources) -> np.ndarray:
         """The grid for these settings; see :func:`frequency_grid`."""
@@ -423,7 +379,7 @@ class PlantAnalysis:
     modal : ModalAnalysis
         The modes (:func:`gyroctl.plant.modal_analysis`, as ``gyroctl model``).
     coupling : dict
-        Cross-axis coupling, see :func:`analyse_plant`.
+        Cross-axis coupling, see :func:`analyze_plant`.
     pole_migration : dict
         :func:`pole_migration` over the requested rates.
     """
@@ -464,7 +420,7 @@ def _db_ratio(num: float, den: float) -> float | None:
     return float(20.0 * math.log10(num / den)) if num > 0 and den > 0 else None
 
 
-def analyse_plant(
+def analyze_plant(
     params: PhysicalParameters | DimensionlessParameters = PAPER_DIMENSIONLESS,
     *,
     grid: GridSettings | None = None,
@@ -524,68 +480,22 @@ def analyse_plant(
 
 # -- linearised controllers and loops ---------------------------------------------------
 
-def _fuzzy_slope(design: ControllerDesign) -> float:
-    """d/dS of theta0' psi(S) at S = 0, in closed form (normalised or raw memberships)."""
-    c = np.asarray(design.fuzzy_centres, dtype=float)
-    w = design.fuzzy_width
-    theta = np.asarray(design.theta0, dtype=float)
-    mu = np.exp(-((0.0 - c) / w) ** 2)
-    dmu = -2.0 * (0.0 - c) / w**2 * mu
-    if design.fuzzy_normalised:
-        total, dtotal = mu.sum(), dmu.sum()
-        dpsi = (dmu * total - mu * dtotal) / total**2
-    else:
-        dpsi = dmu
-    return float(theta @ dpsi)
-
-
-def switching_slope(design: ControllerDesign, boundary_layer: float | None = None) -> float:
-    """Slope ``kappa = d u_sw / d S`` of the switching term at ``S = 0``.
-
-    Parameters
-    ----------
-    design : ControllerDesign
-        The controller.
-    boundary_layer : float, optional
-        Boundary-layer width ``phi`` [surface units] for the fixed switching of
-        BPIDGSMC and NBPIDGSMC; default ``design.boundary_layer``. Not used by
-        NBPIDGSMFC.
-
-    Returns
-    -------
-    float
-        ``rho / phi`` (BPIDGSMC, NBPIDGSMC) or ``d(theta0' psi(S))/dS`` at 0
-        (NBPIDGSMFC) [force units per surface unit].
-
-    Raises
-    ------
-    ParameterError
-        If ``phi`` is not > 0 for a fixed-switching kind: hard switching has no
-        linearisation.
-    """
-    if design.has_fuzzy:
-        return _fuzzy_slope(design)
-    phi = design.boundary_layer if boundary_layer is None else boundary_layer
-    if isinstance(phi, bool) or not isinstance(phi, int | float) or not (
-            math.isfinite(phi) and phi > 0):
-        raise ParameterError("boundary_layer", phi, "be > 0 to linearise the switching "
-                             "term rho S / max(|S|, phi) (hard switching, phi = 0, has "
-                             "no linearisation)")
-    return design.switching_gain / float(phi)
-
-
 def linear_controller(
-    design: ControllerDesign,
+    design: ControllerDesign | str,
     *,
+    plant: PhysicalParameters | DimensionlessParameters | None = None,
     boundary_layer: float | None = None,
     name: str | None = None,
 ) -> control.StateSpace:
-    """The paper's controller linearised about a zero reference, as a StateSpace.
+    """A controller linearised about a zero reference, as a StateSpace.
 
     Parameters
     ----------
-    design : ControllerDesign
-        Gains, kind and nominal model (``design.model``; BPIDGSMC cancels it).
+    design : ControllerDesign or str
+        Gains, kind and nominal model (a kind takes its defaults).
+    plant : PhysicalParameters or DimensionlessParameters, optional
+        The plant the loop is closed around: the nominal model when ``design.model``
+        is ``None`` (BPIDGSMC cancels the nominal model). Default: the paper's.
     boundary_layer : float, optional
         ``phi`` of the switching term's linear form ``(rho / phi) S`` [surface units];
         default ``design.boundary_layer`` (must then be > 0 for BPIDGSMC, NBPIDGSMC).
@@ -595,24 +505,23 @@ def linear_controller(
     Returns
     -------
     control.StateSpace
-        States ``int_e[0], int_e[1]``; inputs ``q[0], q[1], dq[0], dq[1]``; outputs
-        ``u[0], u[1]``, with ``u = C xi + D y`` (see the module docstring).
+        Inputs ``q[0], q[1], dq[0], dq[1]``; outputs ``u[0], u[1]``, with
+        ``u = C xi + D y`` (see the module docstring); for the paper's kinds the states
+        are ``int_e[0], int_e[1]``.
+
+    Raises
+    ------
+    ParameterError
+        If the kind has no linearisation, or for hard switching.
     """
-    kappa = switching_slope(design, boundary_layer)
-    g = design.backstepping_gain + design.proportional_gain
-    l2 = design.integral_gain
-    eye = np.eye(2)
-    if design.has_rbf:
-        k_n = np.zeros((2, 2))  # W_hat(0) = 0: Gamma_hat = 0
-        m_n = np.zeros((2, 2))
-    else:
-        k_n = design.model.stiffness  # -Gamma_hat = M_n q' + K_n q
-        m_n = design.model.damping_coriolis()
-    a = np.zeros((2, 2))
-    b = np.hstack([eye, np.zeros((2, 2))])  # int_e' = e = q
-    c = -0.5 * kappa * l2 * eye
-    d = np.hstack([k_n - 0.5 * (l2 + kappa * g) * eye, m_n - 0.5 * (g + 2.0 * kappa) * eye])
-    return control.ss(a, b, c, d, states=["int_e[0]", "int_e[1]"], inputs=list(_Y),
+    design = as_design(design)
+    lin = design.implementation.linear_controller(design, design.nominal(plant),
+                                                  boundary_layer)
+    if lin is None:
+        raise ParameterError("kind", design.kind, "have a linearisation (this kind "
+                             "declares none)")
+    a, b, c, d, states = lin
+    return control.ss(a, b, c, d, states=list(states), inputs=list(_Y),
                       outputs=list(_U), name=name or design.kind)
 
 
@@ -654,8 +563,8 @@ class LinearLoop:
 
     @property
     def linearisation(self) -> str:
-        """The short text of :data:`LINEARISATION` for this kind."""
-        return LINEARISATION[self.kind]
+        """How the kind's law was linearised (its registry entry's text)."""
+        return self.design.implementation.linearisation
 
     @property
     def poles(self) -> np.ndarray:
@@ -693,7 +602,7 @@ class LinearLoop:
 
 
 def linear_loop(
-    design: ControllerDesign,
+    design: ControllerDesign | str,
     plant: PhysicalParameters | DimensionlessParameters | None = None,
     *,
     boundary_layer: float | None = None,
@@ -702,10 +611,12 @@ def linear_loop(
 
     Parameters
     ----------
-    design : ControllerDesign
-        The controller; it uses ``design.model`` as its nominal model.
+    design : ControllerDesign or str
+        The controller (a kind takes its defaults). Its nominal model is
+        ``design.model``, or the true plant when that is ``None``: to close a fixed
+        controller around a perturbed plant, set ``model``.
     plant : PhysicalParameters or DimensionlessParameters, optional
-        The true plant (default: ``design.model``).
+        The true plant (default: ``design.model``, else the paper's gyroscope).
     boundary_layer : float, optional
         ``phi`` of the switching term's linear form [surface units]; default
         ``design.boundary_layer``.
@@ -713,9 +624,18 @@ def linear_loop(
     Returns
     -------
     LinearLoop
+
+    Examples
+    --------
+    >>> import gyroctl
+    >>> from gyroctl.linear import linear_loop
+    >>> loop = linear_loop(gyroctl.ControllerDesign(kind="bpidgsmc", boundary_layer=1.0))
+    >>> loop.stable
+    True
     """
-    p = design.model if plant is None else as_dimensionless(plant)
-    k = linear_controller(design, boundary_layer=boundary_layer)
+    design = as_design(design)
+    p = design.nominal() if plant is None else as_dimensionless(plant)
+    k = linear_controller(design, plant=p, boundary_layer=boundary_layer)
     g = gyroscope_statespace(p)
     a, b, c = g.A, g.B, g.C  # c = I, D = 0: the plant outputs its state
     b_u, b_d = b[:, 0:2], b[:, 2:4]
@@ -737,7 +657,7 @@ def linear_loop(
                       states=[*g.state_labels, *k.state_labels],
                       inputs=["u_in[0]", "u_in[1]"], outputs=["u_out[0]", "u_out[1]"],
                       name=f"{design.kind}_loop")
-    phi = None if design.has_fuzzy else (
+    phi = None if design.implementation.switching != "fixed" else (
         design.boundary_layer if boundary_layer is None else float(boundary_layer))
     return LinearLoop(design, p, phi, k, g, closed, loop)
 
@@ -824,7 +744,7 @@ def disk_margin(loop, omega, *, refine_points: int = 11, refine_levels: int = 3)
     """MIMO disk margin by :func:`control.disk_margins`, refined around its minimum.
 
     Only meaningful for a loop whose closed loop is stable (python-control does not
-    check it): :func:`analyse_loop` calls it only then.
+    check it): :func:`analyze_loop` calls it only then.
 
     Parameters
     ----------
@@ -963,7 +883,7 @@ class LoopAnalysis:
         }
 
 
-def analyse_loop(
+def analyze_loop(
     loop: LinearLoop,
     *,
     grid: GridSettings | None = None,
@@ -1013,16 +933,17 @@ def design_loops(
     plant: PhysicalParameters | DimensionlessParameters | None = None,
     *,
     boundary_layer: float | None = None,
-    kinds: Sequence[str] = KINDS,
+    kinds: Sequence[str] = PAPER_KINDS,
 ) -> dict[str, LinearLoop]:
     """The linearised loops of several kinds with the same gains.
 
     Parameters
     ----------
     design : ControllerDesign
-        Gains and nominal model; its ``kind`` is replaced by each of ``kinds``.
+        Gains and nominal model, applied to each of ``kinds``
+        (:meth:`~gyroctl.laws.ControllerDesign.for_kind`).
     plant : PhysicalParameters or DimensionlessParameters, optional
-        The true plant (default ``design.model``).
+        The true plant (default ``design.model``, else the paper's).
     boundary_layer : float, optional
         ``phi`` of the switching term's linear form [surface units].
     kinds : sequence of str, optional
@@ -1033,5 +954,5 @@ def design_loops(
     dict
         Kind -> :class:`LinearLoop`.
     """
-    return {k: linear_loop(design.replace(kind=k), plant, boundary_layer=boundary_layer)
+    return {k: linear_loop(design.for_kind(k), plant, boundary_layer=boundary_layer)
             for k in kinds}

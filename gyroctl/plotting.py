@@ -34,11 +34,11 @@ __all__ = [
 ]
 
 _AXES = ("x", "y")
-_LABELS = {"bpidgsmc": "BPIDGSMC", "nbpidgsmc": "NBPIDGSMC", "nbpidgsmfc": "NBPIDGSMFC"}
-
-
 def _label(name: str) -> str:
-    return _LABELS.get(name, name)
+    """Display name of a controller kind (from the spec); other names as they are."""
+    from gyroctl.laws.registry import label
+
+    return label(name)
 
 
 def _figure(title: str, rows: int = 2):

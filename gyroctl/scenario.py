@@ -13,15 +13,12 @@ from dataclasses import dataclass
 
 from gyroctl.config import Config
 from gyroctl.errors import ParameterError
-from gyroctl.laws.design import CONFIG_KEYS, ControllerDesign
+from gyroctl.laws.design import ControllerDesign
 from gyroctl.parameters import DimensionlessParameters, as_dimensionless
 from gyroctl.simulation import ClosedLoopResponse, SimulationSettings, simulate
 from gyroctl.sources import Disturbance, Reference
 
 __all__ = ["Scenario"]
-
-_FIELD_TO_KEY = {field: key for key, field in CONFIG_KEYS.items()}
-
 
 @dataclass(frozen=True)
 class Scenario:
@@ -30,7 +27,9 @@ class Scenario:
     Parameters
     ----------
     plant : DimensionlessParameters
-        The gyroscope (true plant, and the nominal model of the design).
+        The gyroscope: the true plant, and the controller's nominal model (the design's
+        ``model`` is ``None``, so it follows the plant: one rule in Python and in the
+        command line).
     design : ControllerDesign
         The controller.
     reference : Reference
@@ -38,9 +37,7 @@ class Scenario:
     disturbance : Disturbance
         The disturbance.
     settings : SimulationSettings
-        Horizon, step, method, engine.
-    x0 : tuple of 4 floats
-        Initial plant state [-].
+        Horizon, step, method, engine, initial state ``x0``.
     """
 
     plant: DimensionlessParameters
@@ -48,7 +45,6 @@ class Scenario:
     reference: Reference
     disturbance: Disturbance
     settings: SimulationSettings
-    x0: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
 
     @classmethod
     def from_config(cls, config: Config) -> Scenario:
@@ -70,25 +66,21 @@ class Scenario:
         """
         plant = as_dimensionless(config.gyroscope)
 
-        def build(table, factory, rename=lambda f: f):
+        def build(table, factory):
             try:
-                return factory()
+                return factory(**config.given_values(table))
             except ParameterError as exc:
-                raise config.error(table, exc, rename(exc.field)) from None
+                raise config.error(table, exc) from None
 
-        ctrl = config.table("controller")
-        design = build("controller", lambda: ControllerDesign.from_config(ctrl, plant),
-                       lambda f: _FIELD_TO_KEY.get(f, f))
-        ref = config.table("reference")
-        reference = build("reference", lambda: Reference(**ref))
-        dist = config.table("disturbance")
-        disturbance = build("disturbance", lambda: Disturbance(**dist))
-        sim = config.table("simulation")
-        x0 = tuple(sim.pop("initial_state"))
-        settings = build("simulation", lambda: SimulationSettings(**sim))
-        build("disturbance", lambda: settings.steps_per_sample(disturbance.sample_time),
-              lambda f: "sample_time")
-        return cls(plant, design, reference, disturbance, settings, x0)
+        design = build("controller", lambda **values: ControllerDesign.from_config(values))
+        reference = build("reference", Reference)
+        disturbance = build("disturbance", Disturbance)
+        settings = build("simulation", SimulationSettings)
+        try:
+            settings.steps_per_sample(disturbance)
+        except ParameterError as exc:
+            raise config.error("disturbance", exc, "sample_time") from None
+        return cls(plant, design, reference, disturbance, settings)
 
     def replace(self, **changes) -> Scenario:
         """A copy with some fields changed."""
@@ -113,6 +105,6 @@ class Scenario:
         """
         return simulate(
             design or self.design, plant=self.plant, reference=self.reference,
-            disturbance=self.disturbance, x0=self.x0, settings=self.settings, run=run,
+            disturbance=self.disturbance, settings=self.settings, run=run,
             **setting_changes,
         )

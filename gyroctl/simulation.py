@@ -24,15 +24,14 @@ report states the step.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
+import warnings
 
 import control
 import numpy as np
 
-from gyroctl.engine import METHODS, EngineRun, run_loop
+from gyroctl.engine import EngineRun, run_loop
 from gyroctl.errors import NegativeResult, ParameterError
-from gyroctl.laws.design import KINDS, Controller, ControllerDesign, global_offset
+from gyroctl.laws.design import Controller, ControllerDesign, as_design
 from gyroctl.metrics import compute_metrics
 from gyroctl.parameters import (
     PAPER_DIMENSIONLESS,
@@ -42,6 +41,7 @@ from gyroctl.parameters import (
 )
 from gyroctl.plant import STATE_NAMES
 from gyroctl.sources import Disturbance, Reference
+from gyroctl.spec import SPEC, record
 from gyroctl.systems import REFERENCE_OUTPUTS, closed_loop
 
 __all__ = [
@@ -53,7 +53,8 @@ __all__ = [
     "simulate",
 ]
 
-ENGINES = ("fast", "python-control")
+ENGINES = SPEC.table("simulation").param("engine").allowed
+"""The simulation engines (from the spec)."""
 MAX_SINGLE_RUN_BYTES = 8 * 2**30
 """Memory a single simulation may use for its full-resolution response [bytes]."""
 
@@ -62,26 +63,17 @@ class SimulationDiverged(NegativeResult):
     """A simulation whose state became non-finite or left its bound (exit code 1)."""
 
 
-@dataclass(frozen=True)
+@record(SPEC, "simulation")
 class SimulationSettings:
-    """Fixed-step simulation settings.
+    """Fixed-step simulation settings (the ``[simulation]`` table).
 
-    Parameters
-    ----------
-    t_final : float
-        Horizon [-]; default 20 (20 ms of the paper's device; the paper gives none).
-    step : float
-        Fixed step ``h`` [-]; default 1e-3 (see the module docstring).
-    method : {"rk4", "euler"}
-        Classical fourth-order Runge-Kutta (default) or explicit Euler.
-    engine : {"fast", "python-control"}
-        Compiled engine (default) or python-control's interconnection.
-    state_bound : float
-        A run stops, marked as diverged, when a plant state leaves
-        ``[-state_bound, state_bound]`` [-]; default 1e3, about 70 times the largest
-        velocity of a normal run on the paper's reference (14).
-    transient : float
-        Start of the steady-state window of the metrics [-]; default 1.
+    The default step, 1e-3 (1 us of the paper's device), is discussed in the module
+    docstring; the default ``state_bound``, 1e3, is about 70 times the largest velocity
+    of a normal run on the paper's reference (14); the default ``transient``, 1 time
+    unit, is about 55 time constants of the fast surface pole (-54.9 for the paper's
+    gains).
+
+    {parameters}
 
     Raises
     ------
@@ -89,28 +81,7 @@ class SimulationSettings:
         For a value out of range, or a horizon that is not a whole number of steps.
     """
 
-    t_final: float = 20.0
-    step: float = 1e-3
-    method: str = "rk4"
-    engine: str = "fast"
-    state_bound: float = 1e3
-    transient: float = 1.0
-
-    def __post_init__(self):
-        for name in ("t_final", "step", "state_bound"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | float) \
-                    or not math.isfinite(value) or not value > 0:
-                raise ParameterError(name, value, "be a finite number > 0")
-            object.__setattr__(self, name, float(value))
-        if isinstance(self.transient, bool) or not (
-                isinstance(self.transient, int | float) and math.isfinite(self.transient)
-                and self.transient >= 0):
-            raise ParameterError("transient", self.transient, "be a finite number >= 0")
-        if self.method not in METHODS:
-            raise ParameterError("method", self.method, 'be "rk4" or "euler"')
-        if self.engine not in ENGINES:
-            raise ParameterError("engine", self.engine, 'be "fast" or "python-control"')
+    def _check(self):
         ratio = self.t_final / self.step
         # A horizon within 1e-9 of a whole number of steps is that number (rounding).
         if abs(ratio - round(ratio)) > 1e-9 * max(ratio, 1.0) or round(ratio) < 1:
@@ -122,18 +93,24 @@ class SimulationSettings:
         """Number of steps, ``t_final / step``."""
         return round(self.t_final / self.step)
 
-    def steps_per_sample(self, sample_time: float) -> int:
+    def steps_per_sample(self, disturbance: Disturbance) -> int:
         """Steps per disturbance sample; the sample time must be a multiple of the step.
+
+        A kind that does not use ``sample_time`` (``none``, ``constant``) is the same at
+        any hold: one sample per step.
 
         Parameters
         ----------
-        sample_time : float
-            Disturbance sample time [-].
+        disturbance : Disturbance
+            The disturbance.
 
         Returns
         -------
         int
         """
+        if not disturbance.held:
+            return 1
+        sample_time = disturbance.sample_time
         ratio = sample_time / self.step
         if abs(ratio - round(ratio)) > 1e-9 * max(ratio, 1.0) or round(ratio) < 1:
             raise ParameterError("disturbance.sample_time", sample_time,
@@ -208,19 +185,48 @@ class ClosedLoopResponse(control.TimeResponseData):
         return self
 
 
-def _resolve_controller(controller, x0, reference) -> Controller:
+def resolve_controller(controller, *, plant, reference, x0) -> Controller:
+    """The :class:`Controller` to run for a kind, a design or a controller.
+
+    Parameters
+    ----------
+    controller : str, ControllerDesign, Controller or None
+        ``None`` is the paper's NBPIDGSMFC; a kind takes its defaults.
+    plant : DimensionlessParameters
+        The true plant (the nominal model of a design whose ``model`` is ``None``).
+    reference : Reference
+        The reference (the paper's global term uses its value at ``t = 0``).
+    x0 : sequence of 4 floats
+        Initial plant state [-].
+
+    Returns
+    -------
+    Controller
+    """
     if controller is None:
         controller = ControllerDesign()
-    if isinstance(controller, str):
-        if controller not in KINDS:
-            raise ParameterError("controller", controller, "be one of " + ", ".join(KINDS))
-        controller = ControllerDesign(kind=controller)
+    controller = as_design(controller)
     if isinstance(controller, ControllerDesign):
-        return controller.controller(global_offset(controller, x0, reference.evaluate(0.0)))
+        return controller.controller(x0, reference, plant=plant)
     if isinstance(controller, Controller):
         return controller
     raise ParameterError("controller", controller,
                          "be a kind, a ControllerDesign or a Controller")
+
+
+def warn_no_steady_state(settings: SimulationSettings) -> None:
+    """Warn (``UserWarning``) when ``t_final <= transient``: no steady-state metrics.
+
+    Parameters
+    ----------
+    settings : SimulationSettings
+        The horizon and the transient.
+    """
+    if settings.t_final <= settings.transient:
+        warnings.warn(
+            f"t_final = {settings.t_final:g} <= transient = {settings.transient:g}: the "
+            "steady-state metrics (rms_error, max_error, chattering_index, "
+            "dynamics_estimate_rms_error) are null", UserWarning, stacklevel=3)
 
 
 def _true_gamma(plant: DimensionlessParameters, states: np.ndarray) -> np.ndarray:
@@ -296,7 +302,6 @@ def simulate(
     plant: PhysicalParameters | DimensionlessParameters = PAPER_DIMENSIONLESS,
     reference: Reference | None = None,
     disturbance: Disturbance | None = None,
-    x0=(0.0, 0.0, 0.0, 0.0),
     settings: SimulationSettings | None = None,
     run: int = 0,
     surface_tolerance: float = 1.0,
@@ -307,44 +312,53 @@ def simulate(
     Parameters
     ----------
     controller : Controller, ControllerDesign or str, optional
-        The controller: a kind (``"bpidgsmc"``, ``"nbpidgsmc"``, ``"nbpidgsmfc"``)
-        with the paper's gains, a :class:`ControllerDesign`, or any
-        :class:`Controller` (a user's law). Default: the paper's NBPIDGSMFC. A design's
-        global offset is computed from ``x0`` so that ``S(0) = 0``.
+        The controller: a kind (``"bpidgsmc"``, ``"nbpidgsmc"``, ``"nbpidgsmfc"``, or
+        any registered kind) with its defaults, a :class:`ControllerDesign`, or any
+        :class:`Controller` (a user's law). Default: the paper's NBPIDGSMFC. A design
+        whose ``model`` is ``None`` takes ``plant`` as its nominal model.
     plant : PhysicalParameters or DimensionlessParameters
-        The true plant (the design keeps its own nominal ``model``).
+        The true plant.
     reference : Reference, optional
         Default: the paper's ``sin(6.17 t)``, ``sin(5.11 t)``.
     disturbance : Disturbance, optional
         Default: the paper's ``10 randn`` per axis, held for 1e-3, seed 0.
-    x0 : sequence of 4 floats
-        Initial plant state [-]; default zero (the paper's).
     settings : SimulationSettings, optional
-        Horizon, step, method, engine, bound, transient.
+        Horizon, step, method, engine, initial state ``x0``, bound, transient.
     run : int
         Run index: selects the random disturbance stream, as in a batch.
     surface_tolerance : float
         Band for the reaching time [surface units] (see :func:`compute_metrics`).
     **setting_changes
-        Fields of :class:`SimulationSettings` to change (``t_final=5``, ...).
+        Fields of :class:`SimulationSettings` to change (``t_final=5``, ``x0=...``).
 
     Returns
     -------
     ClosedLoopResponse
         With ``diverged`` set (and the computed part kept) if the run left its bound.
-    """
-    settings = (settings or SimulationSettings())
-    if setting_changes:
-        import dataclasses
 
-        settings = dataclasses.replace(settings, **setting_changes)
+    Warns
+    -----
+    UserWarning
+        If ``t_final <= transient``: the steady-state metrics are ``None``.
+
+    Examples
+    --------
+    >>> import gyroctl
+    >>> resp = gyroctl.simulate("bpidgsmc", t_final=2.0)
+    >>> resp.signal("q[0]").shape
+    (2001,)
+    >>> design = gyroctl.ControllerDesign(kind="nbpidgsmc", rho=50.0)
+    >>> resp = gyroctl.simulate(design, t_final=2.0, engine="python-control")
+    """
+    settings = settings or SimulationSettings()
+    if setting_changes:
+        settings = settings.replace(**setting_changes)
+    warn_no_steady_state(settings)
     reference = reference or Reference()
     disturbance = disturbance or Disturbance()
     true_plant = as_dimensionless(plant)
-    x0 = np.asarray(x0, dtype=float)
-    if x0.shape != (4,) or not np.all(np.isfinite(x0)):
-        raise ParameterError("x0", x0.tolist(), "be four finite numbers [q0, q1, dq0, dq1]")
-    ctrl = _resolve_controller(controller, x0, reference)
+    x0 = np.asarray(settings.x0, dtype=float)
+    ctrl = resolve_controller(controller, plant=true_plant, reference=reference, x0=x0)
     # Every step of a single run is kept (plant, control, outputs, controller states),
     # about three times over once the response is built: refuse what would not fit.
     row = 8 * (4 + 2 + ctrl.n_outputs + ctrl.n_states + 16)
@@ -355,7 +369,7 @@ def simulate(
             f"give at most {MAX_SINGLE_RUN_BYTES // (3 * row):,} steps for one run of "
             f"{ctrl.name} (it would need {need / 2**30:.1f} GiB; use a larger step or "
             "simulate_batch, which keeps decimated trajectories)")
-    sps = settings.steps_per_sample(disturbance.sample_time)
+    sps = settings.steps_per_sample(disturbance)
     n_samples = -(-settings.n_steps // sps) + 1
     samples = disturbance.samples(n_samples, run)
     if settings.engine == "fast":
@@ -406,7 +420,10 @@ def run_metrics(raw: EngineRun, ctrl: Controller, plant: DimensionlessParameters
 
     design = ctrl.design
     has_rbf = rows("gamma_hat") is not None and (design is None or design.has_rbf)
-    theta = raw.controller_states[-6:] if design is not None and design.has_fuzzy else None
+    layout = ctrl.state_layout
+    theta = None
+    if "theta_hat" in dict(layout.blocks) and layout.width("theta_hat") > 0:
+        theta = raw.controller_states[layout.slice("theta_hat")]
     return compute_metrics(
         t, error, raw.control,
         surface=rows("s"),

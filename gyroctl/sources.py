@@ -13,41 +13,25 @@ alone and inside any batch.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-
 import numpy as np
 
-from gyroctl._checks import real_vector
-from gyroctl.errors import ParameterError
-
-
-def _pair(name, value):
-    return real_vector(name, value, 2)
+from gyroctl.spec import SPEC, record
 
 __all__ = ["DISTURBANCE_KINDS", "Disturbance", "Reference", "seed_sequence"]
 
-DISTURBANCE_KINDS = ("none", "constant", "sinusoid", "gaussian")
+DISTURBANCE_KINDS = SPEC.selectors["disturbance.kind"].names
+"""The disturbance kinds (from the spec)."""
 
 
-@dataclass(frozen=True)
+@record(SPEC, "reference")
 class Reference:
-    """Sinusoidal reference ``qd_i(t) = A_i sin(w_i t)``.
+    """Sinusoidal reference ``qd_i(t) = A_i sin(w_i t)`` (the ``[reference]`` table).
 
-    Parameters
-    ----------
-    amplitude : pair of float
-        ``A_x, A_y`` [-] (units of ``q0``); paper: 1, 1.
-    frequency : pair of float
-        ``w_x, w_y`` [rad per dimensionless time unit]; paper: 6.17, 5.11.
+    The paper's is ``x_d = sin(6.17 t)``, ``y_d = sin(5.11 t)`` (Sec. IV); positions in
+    units of ``q0``, frequencies in rad per dimensionless time unit.
+
+    {parameters}
     """
-
-    amplitude: tuple[float, float] = (1.0, 1.0)
-    frequency: tuple[float, float] = (6.17, 5.11)
-
-    def __post_init__(self):
-        object.__setattr__(self, "amplitude", _pair("amplitude", self.amplitude))
-        object.__setattr__(self, "frequency", _pair("frequency", self.frequency))
 
     def as_array(self) -> np.ndarray:
         """``[A_x, A_y, w_x, w_y]``, the engine's reference vector."""
@@ -94,53 +78,24 @@ def seed_sequence(seed: int, run: int = 0) -> np.random.SeedSequence:
     return np.random.SeedSequence(seed, spawn_key=(run,))
 
 
-@dataclass(frozen=True)
+@record(SPEC, "disturbance", selector="kind")
 class Disturbance:
     """A disturbance force per axis, sampled every ``sample_time`` and held.
 
-    Parameters
-    ----------
-    kind : {"none", "constant", "sinusoid", "gaussian"}
-        Kind of signal.
-    value : pair of float
-        ``constant``: the force per axis [-].
-    amplitude, frequency, phase : pair of float
-        ``sinusoid``: ``d_i = amplitude_i sin(frequency_i t + phase_i)`` [-, rad per
-        time unit, rad], evaluated at the sample times.
-    std : pair of float
-        ``gaussian``: standard deviation per axis [-]; paper: 10 (``10 randn``).
-    sample_time : float
-        Hold time ``Ts`` of each sample [-]; a multiple of the simulation step. The
-        paper gives none; default 1e-3 (1 us for ``omega0 = 1000 rad/s``).
-    seed : int
-        ``gaussian``: seed of the batch (run ``i`` draws from
-        :func:`seed_sequence` ``(seed, i)``).
+    The ``[disturbance]`` table. Kinds: ``none``; ``constant`` (``value`` per axis);
+    ``sinusoid`` (``d_i = amplitude_i sin(frequency_i t + phase_i)``, evaluated at the
+    sample times); ``gaussian`` (``std`` per axis, 10 in the paper; run ``i`` of a batch
+    draws from :func:`seed_sequence` ``(seed, i)``). A key the kind does not use is an
+    error. Forces in units of ``m omega0^2 q0``; the default ``sample_time`` 1e-3 is
+    1 us for ``omega0 = 1000 rad/s`` (the paper gives none).
+
+    {parameters}
     """
 
-    kind: str = "gaussian"
-    value: tuple[float, float] = (0.0, 0.0)
-    amplitude: tuple[float, float] = (0.0, 0.0)
-    frequency: tuple[float, float] = (0.0, 0.0)
-    phase: tuple[float, float] = (0.0, 0.0)
-    std: tuple[float, float] = (10.0, 10.0)
-    sample_time: float = 1e-3
-    seed: int = 0
-
-    def __post_init__(self):
-        if self.kind not in DISTURBANCE_KINDS:
-            raise ParameterError("kind", self.kind, "be one of " + ", ".join(DISTURBANCE_KINDS))
-        for name in ("value", "amplitude", "frequency", "phase", "std"):
-            object.__setattr__(self, name, _pair(name, getattr(self, name)))
-        if min(self.std) < 0:
-            raise ParameterError("std", self.std, "be >= 0")
-        ts = self.sample_time
-        if isinstance(ts, bool) or not isinstance(ts, int | float) or not ts > 0 \
-                or not math.isfinite(ts):
-            raise ParameterError("sample_time", ts, "be a finite number > 0")
-        object.__setattr__(self, "sample_time", float(ts))
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer) \
-                or self.seed < 0:
-            raise ParameterError("seed", self.seed, "be an integer >= 0")
+    @property
+    def held(self) -> bool:
+        """Whether the kind uses ``sample_time`` (the others are the same at any hold)."""
+        return "disturbance.sample_time" in SPEC.variant("disturbance.kind", self.kind).uses
 
     @property
     def is_random(self) -> bool:

@@ -21,8 +21,8 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from gyroctl.laws import controllers as _c
-from gyroctl.laws.design import Controller, ControllerDesign, global_offset
+from gyroctl.errors import ParameterError
+from gyroctl.laws.design import Controller, ControllerDesign, as_design
 from gyroctl.parameters import (
     PAPER_DIMENSIONLESS,
     DimensionlessParameters,
@@ -49,76 +49,95 @@ REFERENCE_OUTPUTS = ("qd[0]", "qd[1]", "dqd[0]", "dqd[1]", "ddqd[0]", "ddqd[1]")
 CONTROLLER_INPUTS = (*STATE_NAMES, *REFERENCE_OUTPUTS)
 """Inputs of every controller: the measured plant state, then the reference."""
 
-_DESIGN_PARAMS = (
-    "backstepping_gain", "proportional_gain", "integral_gain", "global_decay_rate",
-    "switching_gain", "singular_regularisation", "boundary_layer", "rbf_learning_rate",
-    "fuzzy_learning_rate", "rbf_width", "rbf_scale", "fuzzy_centres", "fuzzy_width",
-    "fuzzy_normalised", "rbf_input", "rbf_linear",
-)
-
 
 class _Packer:
     """The parameter vector of a controller, from python-control ``params``.
 
-    For a built-in design the gains are ``params`` keys (full names) and the vector is
-    repacked when they change; for a user's law the key is ``"parameters"``.
+    For a design the keys are the config keys its kind uses, and the vector is
+    repacked (same initial state, reference and plant) when they change; for a
+    user's law the key is ``"parameters"``, checked against the law's length.
     """
 
-    def __init__(self, controller: Controller):
+    def __init__(self, controller: Controller, repack):
         self.controller = controller
         self.design = controller.design
+        self.repack = repack
         self._key = None
         self._p = controller.parameters
 
     def default_params(self) -> dict:
         if self.design is None:
             return {"parameters": self.controller.parameters}
-        params = {name: getattr(self.design, name) for name in _DESIGN_PARAMS}
-        offset = self.controller.parameters[_c.P_F0:_c.P_F0 + 2]
-        params["global_offset"] = (float(offset[0]), float(offset[1]))
-        return params
+        values = self.design.config_values()
+        return {k: values[k] for k in self.design.implementation.keys}
 
     def __call__(self, params: dict) -> np.ndarray:
         if self.design is None:
-            return np.ascontiguousarray(params.get("parameters", self._p), dtype=float)
-        values = tuple(
-            (name, params[name]) for name in (*_DESIGN_PARAMS, "global_offset")
-            if name in params
-        )
+            if "parameters" not in params:
+                return self._p
+            return self.controller.check_parameters(params["parameters"])
+        keys = self.design.implementation.keys
+        values = tuple((name, params[name]) for name in keys if name in params)
         key = tuple((n, tuple(v) if isinstance(v, list | tuple | np.ndarray) else v)
                     for n, v in values)
         if key != self._key:
-            changes = {n: v for n, v in values if n != "global_offset"}
-            design = self.design.replace(**changes)
-            self._p = design.pack(params.get("global_offset", (0.0, 0.0)))
+            design = self.design.replace(**dict(values))
+            impl = design.implementation
+            if impl.state_layout(design) != impl.state_layout(self.design):
+                changed = ", ".join(n for n, v in values if v != getattr(self.design, n))
+                raise ParameterError("params", changed, "not change the size of the "
+                                     "controller state; build a new system instead")
+            self._p = self.repack(design)
             self._key = key
         return self._p
 
 
 def controller_nlsys(
-    controller: Controller, *, name: str | None = None
+    controller: Controller | ControllerDesign | str, *, name: str | None = None,
+    x0=(0.0, 0.0, 0.0, 0.0), reference: Reference | None = None,
+    plant: PhysicalParameters | DimensionlessParameters | None = None,
 ) -> control.NonlinearIOSystem:
     """A controller law as a python-control nonlinear system.
 
     Parameters
     ----------
-    controller : Controller
-        The law, its parameters, initial state and names (a built-in one from
-        :meth:`ControllerDesign.controller`, or a user's).
+    controller : Controller, ControllerDesign or str
+        The law, its parameters, initial state and names (a user's :class:`Controller`),
+        or a design or kind, made into one with ``x0``, ``reference`` and ``plant``.
     name : str, optional
-        System name; default ``controller.name``.
+        System name; default the controller's name (the kind for a design).
+    x0 : sequence of 4 floats
+        Initial plant state [-] (a design's global term puts it on the surface).
+    reference : Reference, optional
+        The reference (default: the paper's).
+    plant : PhysicalParameters or DimensionlessParameters, optional
+        The nominal model of a design whose ``model`` is ``None`` (default: the
+        paper's gyroscope).
 
     Returns
     -------
     control.NonlinearIOSystem
         Inputs :data:`CONTROLLER_INPUTS`; outputs ``u[0], u[1]`` and the law's other
-        outputs; states ``controller.state_names``. ``params``: for a built-in design
-        its gains by full name plus ``global_offset``; for a user's law
+        outputs; states ``controller.state_names``. ``params``: for a design, the
+        config keys its kind uses (``rho``, ``lambda1``, ...); for a user's law,
         ``parameters`` (the vector ``p``). The initial state is
         ``controller.initial_state`` (pass it in ``X0``).
     """
+    design = as_design(controller)
+    if isinstance(design, ControllerDesign):
+        controller = design.controller(x0, reference, plant=plant)
+    elif not isinstance(controller, Controller):
+        raise ParameterError("controller", controller,
+                             "be a kind, a ControllerDesign or a Controller")
+    context = controller.context or {}
+
+    def repack(d):
+        # The same initial state, reference and plant as the controller was made with.
+        return d.pack(context.get("x0", (0.0, 0.0, 0.0, 0.0)), context.get("reference"),
+                      plant=context.get("plant"))
+
     law = controller.law
-    packer = _Packer(controller)
+    packer = _Packer(controller, repack)
     n_states = controller.n_states
     n_out = controller.n_outputs
 
@@ -126,6 +145,9 @@ def controller_nlsys(
         y = np.ascontiguousarray(u_in[0:4], dtype=float)
         r = np.ascontiguousarray(u_in[4:10], dtype=float)
         xc = np.ascontiguousarray(x, dtype=float)
+        if xc.size != n_states:
+            raise ParameterError("controller state", f"{xc.size} entries",
+                                 f"have {n_states} entries")
         dxc = np.empty(n_states)
         u = np.empty(2)
         out = np.empty(n_out)
@@ -149,79 +171,96 @@ def controller_nlsys(
     )
 
 
-def _builtin(kind, design, offset, name, overrides):
-    design = (design or ControllerDesign()).replace(kind=kind, **overrides)
-    return controller_nlsys(design.controller(offset), name=name or kind)
+def _builtin(kind, design, x0, reference, plant, name, overrides):
+    design = (design or ControllerDesign(kind=kind)).for_kind(kind)
+    if overrides:
+        design = design.replace(**overrides)
+    return controller_nlsys(design, x0=x0, reference=reference, plant=plant,
+                            name=name or kind)
 
 
-def bpidgsmc(design: ControllerDesign | None = None, *, offset=(0.0, 0.0),
-             name: str | None = None, **gains) -> control.NonlinearIOSystem:
+def bpidgsmc(design: ControllerDesign | None = None, *, x0=(0.0, 0.0, 0.0, 0.0),
+             reference: Reference | None = None, plant=None, name: str | None = None,
+             **gains) -> control.NonlinearIOSystem:
     """BPIDGSMC, the backstepping PID global sliding mode controller (Sec. III-A).
 
     Parameters
     ----------
     design : ControllerDesign, optional
         Gains and choices; default: the paper's (:class:`ControllerDesign`).
-    offset : pair of float
-        Global offset ``f0`` [surface units] (see :func:`gyroctl.laws.global_offset`);
-        :func:`closed_loop` computes it from the initial state.
+    x0 : sequence of 4 floats
+        Initial plant state [-]; the global offset ``f0`` puts it on the surface.
+    reference : Reference, optional
+        The reference (default: the paper's).
+    plant : PhysicalParameters or DimensionlessParameters, optional
+        The nominal model when ``design.model`` is ``None`` (default: the paper's).
     name : str, optional
         System name; default ``"bpidgsmc"``.
     **gains
-        Fields of :class:`ControllerDesign` to change (``switching_gain=50``, ...).
+        Config keys to change (``rho=50``, ...).
 
     Returns
     -------
     control.NonlinearIOSystem
         See :func:`controller_nlsys`. States ``int_e[0], int_e[1]``.
     """
-    return _builtin("bpidgsmc", design, offset, name, gains)
+    return _builtin("bpidgsmc", design, x0, reference, plant, name, gains)
 
 
-def nbpidgsmc(design: ControllerDesign | None = None, *, offset=(0.0, 0.0),
-              name: str | None = None, **gains) -> control.NonlinearIOSystem:
+def nbpidgsmc(design: ControllerDesign | None = None, *, x0=(0.0, 0.0, 0.0, 0.0),
+              reference: Reference | None = None, plant=None, name: str | None = None,
+              **gains) -> control.NonlinearIOSystem:
     """NBPIDGSMC, with the RBF estimate of ``Gamma(X)`` (Sec. III-B).
 
     Parameters
     ----------
     design : ControllerDesign, optional
         Gains and choices; default: the paper's.
-    offset : pair of float
-        Global offset ``f0`` [surface units].
+    x0 : sequence of 4 floats
+        Initial plant state [-].
+    reference : Reference, optional
+        The reference (default: the paper's).
+    plant : PhysicalParameters or DimensionlessParameters, optional
+        The nominal model when ``design.model`` is ``None``.
     name : str, optional
         System name; default ``"nbpidgsmc"``.
     **gains
-        Fields of :class:`ControllerDesign` to change.
+        Config keys to change.
 
     Returns
     -------
     control.NonlinearIOSystem
         States ``int_e[0:2]`` and the RBF weights ``w_hat[0:2L]``.
     """
-    return _builtin("nbpidgsmc", design, offset, name, gains)
+    return _builtin("nbpidgsmc", design, x0, reference, plant, name, gains)
 
 
-def nbpidgsmfc(design: ControllerDesign | None = None, *, offset=(0.0, 0.0),
-               name: str | None = None, **gains) -> control.NonlinearIOSystem:
+def nbpidgsmfc(design: ControllerDesign | None = None, *, x0=(0.0, 0.0, 0.0, 0.0),
+               reference: Reference | None = None, plant=None, name: str | None = None,
+               **gains) -> control.NonlinearIOSystem:
     """NBPIDGSMFC, with the RBF estimate and the adaptive fuzzy switching (Sec. III-C).
 
     Parameters
     ----------
     design : ControllerDesign, optional
         Gains and choices; default: the paper's.
-    offset : pair of float
-        Global offset ``f0`` [surface units].
+    x0 : sequence of 4 floats
+        Initial plant state [-].
+    reference : Reference, optional
+        The reference (default: the paper's).
+    plant : PhysicalParameters or DimensionlessParameters, optional
+        The nominal model when ``design.model`` is ``None``.
     name : str, optional
         System name; default ``"nbpidgsmfc"``.
     **gains
-        Fields of :class:`ControllerDesign` to change.
+        Config keys to change.
 
     Returns
     -------
     control.NonlinearIOSystem
         States ``int_e[0:2]``, ``w_hat[0:2L]`` and ``theta_hat[0:6]``.
     """
-    return _builtin("nbpidgsmfc", design, offset, name, gains)
+    return _builtin("nbpidgsmfc", design, x0, reference, plant, name, gains)
 
 
 def reference_source(reference: Reference | None = None, *, name: str = "reference"):
@@ -282,7 +321,7 @@ def disturbance_source(disturbance: Disturbance | None = None, *, t_final: float
 
 
 def closed_loop(
-    controller: Controller | ControllerDesign | None = None,
+    controller: Controller | ControllerDesign | str | None = None,
     plant: PhysicalParameters | DimensionlessParameters = PAPER_DIMENSIONLESS,
     reference: Reference | None = None,
     *,
@@ -293,15 +332,16 @@ def closed_loop(
 
     Parameters
     ----------
-    controller : Controller or ControllerDesign, optional
-        Default: the paper's NBPIDGSMFC. For a design, the global offset ``f0`` is
-        computed from ``x0`` and the reference so that ``S(0) = 0``.
+    controller : Controller, ControllerDesign or str, optional
+        Default: the paper's NBPIDGSMFC. A kind takes its defaults. For a design, the
+        global offset ``f0`` is computed from ``x0`` and the reference so that
+        ``S(0) = 0``, and a ``model`` of ``None`` takes ``plant`` as the nominal model.
     plant : PhysicalParameters or DimensionlessParameters
-        The true plant (the controller keeps its own nominal model).
+        The true plant.
     reference : Reference, optional
         Default: the paper's.
     x0 : sequence of 4 floats
-        Initial plant state, used for the global offset.
+        Initial plant state [-], used for the global offset.
     name : str
         System name.
 
@@ -310,16 +350,16 @@ def closed_loop(
     control.InterconnectedSystem
         Inputs ``d[0], d[1], omega_z``; outputs ``q, dq, qd, dqd, ddqd, u`` and the
         controller's outputs; states the plant's (``gyroscope_q[0]`` ...) then the
-        controller's. ``X0`` for a simulation is :func:`initial_state`-like:
-        ``[x0, controller.initial_state]``.
+        controller's. A simulation with :func:`control.input_output_response` starts
+        from ``X0 = [x0, controller.initial_state]`` (not zero: the fuzzy parameters
+        start at ``theta0``) and needs ``U`` to carry ``omega_z``.
     """
     reference = reference or Reference()
-    if controller is None:
-        controller = ControllerDesign()
-    if isinstance(controller, ControllerDesign):
-        offset = global_offset(controller, x0, reference.evaluate(0.0))
-        controller = controller.controller(offset)
-    plant_sys = gyroscope_nlsys(as_dimensionless(plant), name="gyroscope")
+    plant = as_dimensionless(plant)
+    design = as_design(controller if controller is not None else ControllerDesign())
+    if isinstance(design, ControllerDesign):
+        controller = design.controller(x0, reference, plant=plant)
+    plant_sys = gyroscope_nlsys(plant, name="gyroscope")
     ctrl_sys = controller_nlsys(controller, name="controller")
     ref_sys = reference_source(reference, name="reference")
     outputs = [*STATE_NAMES, *REFERENCE_OUTPUTS, "u[0]", "u[1]", *controller.output_names]

@@ -35,9 +35,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from gyroctl._checks import real_number as _real
 from gyroctl.errors import ParameterError
-from gyroctl.laws.design import KINDS, ControllerDesign
+from gyroctl.laws.design import ControllerDesign
 from gyroctl.linear import (
     GridSettings,
     disk_margin,
@@ -53,6 +52,7 @@ from gyroctl.parameters import (
     PhysicalParameters,
     as_dimensionless,
 )
+from gyroctl.spec import PAPER_KINDS, SPEC, record
 
 __all__ = [
     "RELATIVE_ENTRIES",
@@ -72,23 +72,18 @@ RELATIVE_ENTRIES = {
 """``[uncertainty]`` key of each relative half-width -> the dimensionless entry it widens."""
 
 
-@dataclass(frozen=True)
+@record(SPEC, "uncertainty", fields=(*RELATIVE_ENTRIES, "omega_z"))
 class UncertainBox:
     """A box of uncertain gyroscope parameters around a nominal set.
 
-    Parameters
-    ----------
-    nominal : DimensionlessParameters
+    The box keys of the ``[uncertainty]`` table: a relative half-width ``r`` gives its
+    entry the range ``[p (1 - r), p (1 + r)]`` (``0 <= r < 1``: 1 or more would let the
+    entry reach zero or change sign); ``omega_z`` is an absolute range.
+
+    {parameters}
+    nominal : DimensionlessParameters or PhysicalParameters, optional
         The centre (default: the paper's gyroscope); physical parameters are made
         dimensionless.
-    k_xx, k_yy, k_xy : float
-        Relative half-widths of the stiffness entries ``omega_x^2``, ``omega_y^2``,
-        ``omega_xy`` [-], each ``0 <= r < 1``. Default 0.05.
-    d_xx, d_yy, d_xy : float
-        Relative half-widths of the damping entries [-], ``0 <= r < 1``. Default 0.2.
-    omega_z : tuple of 2 floats
-        Absolute range ``(min, max)`` of the dimensionless angular rate [-]; default
-        ``(0.05, 0.15)``, around the paper's 0.1.
 
     Raises
     ------
@@ -99,34 +94,15 @@ class UncertainBox:
     """
 
     nominal: DimensionlessParameters = PAPER_DIMENSIONLESS
-    k_xx: float = 0.05
-    k_yy: float = 0.05
-    k_xy: float = 0.05
-    d_xx: float = 0.2
-    d_yy: float = 0.2
-    d_xy: float = 0.2
-    omega_z: tuple[float, float] = (0.05, 0.15)
 
-    def __post_init__(self):
+    def _check(self):
         if isinstance(self.nominal, PhysicalParameters):
             object.__setattr__(self, "nominal", as_dimensionless(self.nominal))
         if not isinstance(self.nominal, DimensionlessParameters):
             raise ParameterError("nominal", self.nominal, "be gyroscope parameters")
-        for key in RELATIVE_ENTRIES:
-            r = _real(key, getattr(self, key))
-            if not 0.0 <= r < 1.0:
-                raise ParameterError(key, r, "be >= 0 and < 1 (a relative half-width; 1 "
-                                     "or more would let the entry reach zero or change sign)")
-            object.__setattr__(self, key, r)
-        try:
-            lo, hi = (_real("omega_z", v) for v in self.omega_z)
-        except TypeError:
-            raise ParameterError("omega_z", self.omega_z, "be [min, max]") from None
-        if len(tuple(self.omega_z)) != 2:
-            raise ParameterError("omega_z", self.omega_z, "be [min, max]")
+        lo, hi = self.omega_z
         if lo > hi:
             raise ParameterError("omega_z", list(self.omega_z), "be [min, max] with min <= max")
-        object.__setattr__(self, "omega_z", (lo, hi))
         n = self.nominal
         k_corner = (1 - self.k_xx) * (1 - self.k_yy) * n.omega_x_sq * n.omega_y_sq
         k_cross = ((1 + self.k_xy) * n.omega_xy) ** 2
@@ -357,17 +333,18 @@ def evaluate_uncertainty(
     boundary_layer: float | None = None,
     grid: GridSettings | None = None,
     points_per_decade: int = 8,
-    kinds: Sequence[str] = KINDS,
+    kinds: Sequence[str] = PAPER_KINDS,
 ) -> UncertaintyResult:
     """Close each linearised loop around every sampled plant of a box.
 
     Parameters
     ----------
     design : ControllerDesign
-        Gains and nominal model (the controller never sees the perturbation); its
-        ``kind`` is replaced by each of ``kinds``.
+        Gains and nominal model, applied to each of ``kinds``. The controller never
+        sees the perturbation: its nominal model is ``design.model``, or the box's
+        nominal when that is ``None``.
     box : UncertainBox, optional
-        Default: :class:`UncertainBox` around ``design.model``.
+        Default: :class:`UncertainBox` around ``design.nominal()``.
     samples : int, optional
         Number of uniform random points [-].
     seed : int, optional
@@ -397,7 +374,9 @@ def evaluate_uncertainty(
     """
     if isinstance(samples, bool) or not isinstance(samples, int | np.integer) or samples < 0:
         raise ParameterError("samples", samples, "be an integer >= 0")
-    box = box or UncertainBox(nominal=design.model)
+    box = box or UncertainBox(nominal=design.nominal())
+    # The controllers keep the nominal model whatever plant they are closed around.
+    design = design.replace(model=design.model or box.nominal)
     base = grid or GridSettings()
     settings = GridSettings(**{**base.as_kwargs(), "points_per_decade": points_per_decade})
     random_points = box.sample(samples, seed)
@@ -408,7 +387,7 @@ def evaluate_uncertainty(
         parts.append(corners)
         origin += ["vertex"] * len(corners)
     points = np.vstack(parts)
-    designs = {k: design.replace(kind=k) for k in kinds}
+    designs = {k: design.for_kind(k) for k in kinds}
     poles, stable, dms, norms = {}, {}, {}, {}
     for kind, des in designs.items():
         p_list, s_list, d_list, h_list = [], [], [], []

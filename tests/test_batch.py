@@ -10,6 +10,11 @@ from gyroctl.parameters import PAPER_DIMENSIONLESS
 from gyroctl.simulation import SimulationSettings, simulate
 from gyroctl.sources import Disturbance
 
+# Most runs here are short: they check trajectories, not the steady-state metrics, so
+# the warning that t_final <= transient leaves those null is expected (its own test is
+# test_short_horizon_warns_and_nulls_the_steady_state_metrics).
+pytestmark = pytest.mark.filterwarnings("ignore:t_final = .* <= transient:UserWarning")
+
 SHORT = SimulationSettings(t_final=2.0)
 
 
@@ -29,7 +34,7 @@ def test_run_alone_equals_run_in_batch_whatever_the_workers():
 def test_runs_differ_in_seed_plant_gain_and_initial_state():
     design = ControllerDesign(kind="bpidgsmc")
     plants = [PAPER_DIMENSIONLESS, PAPER_DIMENSIONLESS.replace(omega_x_sq=400.0)]
-    designs = [design, design.replace(switching_gain=50.0)]
+    designs = [design, design.replace(rho=50.0)]
     x0s = np.array([[0.0, 0.0, 0.0, 0.0], [0.1, 0.0, 0.0, 0.0]])
     batch = simulate_batch(designs, 2, plants=plants, x0s=x0s, settings=SHORT)
     # Each run equals the single run with the same plant, gains, initial state and run index.
@@ -57,7 +62,7 @@ def test_metric_array_and_trajectories():
 
 def test_divergence_is_recorded_per_run():
     good = ControllerDesign(kind="bpidgsmc")
-    bad = good.replace(proportional_gain=-300.0)
+    bad = good.replace(lambda1=-300.0)
     batch = simulate_batch([good, bad], 2, settings=SimulationSettings(t_final=5.0))
     assert list(batch.diverged) == [False, True]
     assert batch.messages[0] == "completed"

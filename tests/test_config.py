@@ -3,8 +3,9 @@
 import pytest
 
 from gyroctl import PAPER_DIMENSIONLESS, PAPER_PARAMETERS, ConfigError, load_config
-from gyroctl.config import SCHEMA, default_config_text, parse_config, to_toml
+from gyroctl.config import default_config_text, parse_config, to_toml
 from gyroctl.parameters import DimensionlessParameters, PhysicalParameters
+from gyroctl.spec import PAPER_KINDS, SPEC, controller_kinds
 
 
 def write(tmp_path, text, name="c.toml"):
@@ -28,8 +29,8 @@ def test_default_config_text_reads_back_to_the_defaults(tmp_path):
 
 def test_default_config_text_comments_every_key():
     text = default_config_text()
-    for table in SCHEMA.values():
-        for key in table.keys:
+    for table in SPEC.tables.values():
+        for key in table.params:
             lines = [ln for ln in text.splitlines()
                      if ln.lstrip("# ").startswith(f"{key.name} = ")]
             assert lines, key.name
@@ -113,9 +114,58 @@ def test_not_utf8(tmp_path):
 
 def test_to_toml_round_trip(tmp_path):
     config = parse_config({"gyroscope": {"omega_z": 12.5, "k_xy": 1.0}})
-    again = load_config(write(tmp_path, to_toml(config.resolved)))
+    again = load_config(write(tmp_path, to_toml(config)))
     assert again.resolved == config.resolved
     assert isinstance(again.gyroscope, PhysicalParameters)
     dimless = parse_config({"gyroscope": {"dimensionless": {"omega_z": 0.3}}})
-    again = load_config(write(tmp_path, to_toml(dimless.resolved), "d.toml"))
+    again = load_config(write(tmp_path, to_toml(dimless), "d.toml"))
     assert again.resolved == dimless.resolved
+    # With the paper's three kinds in use, the keys of all three are written.
+    three = parse_config({"controller": {"rho": 50.0}}, kinds=PAPER_KINDS)
+    text = to_toml(three)
+    assert "rho = 50.0" in text and "theta0 = " in text
+    assert load_config(write(tmp_path, text, "3.toml"), kinds=PAPER_KINDS).resolved \
+        == three.resolved
+
+
+@pytest.mark.parametrize("kind", controller_kinds())
+def test_config_for_every_kind_loads_back_unchanged(tmp_path, kind):
+    # Expected: the defaults with [controller] kind = K (parse_config of that alone).
+    text = default_config_text(kind)
+    config = load_config(write(tmp_path, text))
+    assert config.resolved == parse_config({"controller": {"kind": kind}}).resolved
+    # Every key that K does not use is there, commented out.
+    for name in SPEC.table("controller").names:
+        dotted = f"controller.{name}"
+        line = next(ln for ln in text.splitlines() if ln.lstrip("# ").startswith(f"{name} ="))
+        used = SPEC.applies(dotted, {"controller.kind": (kind,)})[0]
+        assert line.startswith("#") is (not used), (kind, name)
+
+
+def test_a_key_the_kind_does_not_use_is_an_error_naming_every_such_key(tmp_path):
+    path = write(tmp_path, '[controller]\nkind = "nbpidgsmfc"\nrho = 50.0\n'
+                 "boundary_layer = 0.5\n[analysis]\nboundary_layer = 2.0\n")
+    with pytest.raises(ConfigError) as info:
+        load_config(path)
+    message = str(info.value)
+    assert message.startswith(f"{path}: ")
+    for key in ("controller.rho", "controller.boundary_layer", "analysis.boundary_layer"):
+        assert key in message
+    assert "nbpidgsmfc" in message and "\n" not in message
+    # The same file serves reproduce and analyze, which run the paper's three kinds.
+    config = load_config(path, kinds=PAPER_KINDS)
+    assert config.table("controller")["rho"] == 50.0
+
+
+def test_a_disturbance_key_the_disturbance_kind_does_not_use_is_an_error(tmp_path):
+    path = write(tmp_path, '[disturbance]\nkind = "none"\nstd = [1.0, 1.0]\n')
+    with pytest.raises(ConfigError, match=r"disturbance\.std: not used by disturbance kind "
+                       r"none \(used by gaussian\)"):
+        load_config(path)
+
+
+def test_tables_of_other_commands_are_not_errors(tmp_path):
+    # [lmi.map] is read by gain-map only; a simulate config may carry it.
+    config = load_config(write(tmp_path, '[lmi.map]\nx_gain = "c1"\n'))
+    assert config.table("lmi.map")["x_gain"] == "c1"
+    assert config.given == frozenset({"lmi.map.x_gain"})

@@ -15,6 +15,7 @@ import pytest
 
 from gyroctl import PAPER_DIMENSIONLESS, ParameterError
 from gyroctl.laws import Controller, ControllerDesign, global_offset
+from gyroctl.laws.paper import PARAMETERS
 from gyroctl.simulation import simulate
 from gyroctl.sources import Disturbance, Reference
 from gyroctl.systems import bpidgsmc, closed_loop, nbpidgsmc, nbpidgsmfc
@@ -32,9 +33,22 @@ def gamma_of(plant, y):
 def surface_of(design, t, xc, y, r, f0):
     """S = 2 e1' + (c1 + lambda1) e1 + lambda2 int(e1) - f0 exp(-k t) (docs/theory.md §2)."""
     e, de = y[0:2] - r[0:2], y[2:4] - r[2:4]
-    gain = design.backstepping_gain + design.proportional_gain
-    f = np.asarray(f0) * math.exp(-design.global_decay_rate * t)
-    return 2 * de + gain * e + design.integral_gain * xc[0:2] - f, f
+    gain = design.c1 + design.lambda1
+    f = np.asarray(f0) * math.exp(-design.k * t)
+    return 2 * de + gain * e + design.lambda2 * xc[0:2] - f, f
+
+
+def with_offset(design, f0):
+    """The design's controller with the global offset f0 written into its f0 block."""
+    ctrl = design.controller()
+    p = ctrl.parameters.copy()
+    p[PARAMETERS.slice("f0")] = f0
+    return ctrl.replace(parameters=p)
+
+
+def n_features(design):
+    """L: the Gaussian nodes rbf_grid^4, plus 4 linear features if enabled."""
+    return design.rbf_grid**4 + (4 if design.rbf_linear else 0)
 
 
 def evaluate(ctrl, t, xc, y, r):
@@ -68,7 +82,7 @@ def random_state(rng, design):
     """A random controller state of the design's layout (integrals, weights, theta)."""
     parts = [rng.normal(0, 0.3, 2)]
     if design.has_rbf:
-        parts.append(rng.normal(0, 20.0, 2 * design.n_features))
+        parts.append(rng.normal(0, 20.0, 2 * n_features(design)))
     if design.has_fuzzy:
         parts.append(rng.normal(0, 50.0, 6))
     return np.concatenate(parts)
@@ -93,10 +107,10 @@ def test_control_makes_surface_derivative_the_closed_form(design):
     # A true plant different from the nominal model, so that Gamma - Gamma_hat != 0
     # even for BPIDGSMC.
     plant = PAPER_DIMENSIONLESS.replace(omega_x_sq=390.0, d_xy=0.004, omega_z=0.3)
-    delta = design.singular_regularisation
+    delta = design.delta
     for _ in range(20):
         f0 = rng.normal(0, 5.0, 2)
-        ctrl = design.controller(offset=f0)
+        ctrl = with_offset(design, f0)
         t = rng.uniform(0, 0.05)
         r = rng.normal(0, [1, 1, 6, 6, 30, 30])
         # Tracking errors of the size met in a run (|S| of order 10; the large-|S| case
@@ -113,15 +127,15 @@ def test_control_makes_surface_derivative_the_closed_form(design):
 
         # Chain rule on S with the true plant: e1'' = Gamma(X) + u + d - qd''.
         e, de = y[0:2] - r[0:2], y[2:4] - r[2:4]
-        gain = design.backstepping_gain + design.proportional_gain
+        gain = design.c1 + design.lambda1
         dde = gamma_of(plant, y) + u + d - r[4:6]
-        df = -design.global_decay_rate * f
-        terms = [2 * dde, gain * de, design.integral_gain * e, -df]
+        df = -design.k * f
+        terms = [2 * dde, gain * de, design.lambda2 * e, -df]
         ds_chain = sum(terms)
 
         # Closed form, docs/theory.md §4.
         gamma_hat, u_sw = out[2:4], out[4:6]
-        e1e2 = e @ (de + design.backstepping_gain * e)
+        e1e2 = e @ (de + design.c1 * e)
         ds_closed = 2 * (gamma_of(plant, y) - gamma_hat + d) \
             - s * e1e2 / (s @ s + delta**2) - u_sw
         # 1e-9 relative to the largest term summed (rounding of a cancelling sum of
@@ -140,7 +154,8 @@ def test_bpidgsmc_control_at_start_of_the_paper_scenario():
     f0 = global_offset(design, np.zeros(4), r0)
     # docs/theory.md §3: f0 = -2 qd'(0) = (-12.34, -10.22) for the zero initial state.
     np.testing.assert_allclose(f0, [-2 * 6.17, -2 * 5.11], rtol=1e-15)
-    ctrl = design.controller(f0)
+    ctrl = design.controller(np.zeros(4), ref)
+    np.testing.assert_array_equal(ctrl.parameters[PARAMETERS.slice("f0")], f0)
     _, u, out = evaluate(ctrl, 0.0, np.zeros(2), np.zeros(4), r0)
     # At t = 0 and X = 0: Gamma_hat = 0, e1 = 0, e1' = -qd'(0), S = 0 so u_sw = 0 and the
     # singular term vanishes; u = -[(c1 + lambda1) e1' + k f0] / 2 (docs/theory.md §4):
@@ -158,7 +173,7 @@ def test_bpidgsmc_control_at_a_general_point_by_hand():
     # u = -Gamma_hat + qd'' - [(c1+l1) e1' + l2 e1 + k f + S e1'e2/(|S|^2+d^2) + u_sw] / 2
     design = ControllerDesign(kind="bpidgsmc")
     f0 = np.array([0.7, -1.1])
-    ctrl = design.controller(f0)
+    ctrl = with_offset(design, f0)
     t, xc = 0.01, np.array([0.02, -0.01])
     y = np.array([0.3, -0.2, 1.5, 2.0])
     r = np.array([0.25, -0.1, 1.0, 2.5, -3.0, 4.0])
@@ -180,12 +195,11 @@ def test_bpidgsmc_control_at_a_general_point_by_hand():
 @pytest.mark.parametrize("grid", [2, 3])
 def test_rbf_estimate_is_w_transpose_phi(rbf_input, rbf_linear, grid):
     design = ControllerDesign(kind="nbpidgsmc", rbf_input=rbf_input, rbf_linear=rbf_linear,
-                              rbf_grid=grid, rbf_width=0.8, rbf_learning_rate=37.0,
+                              rbf_grid=grid, rbf_width=0.8, F=37.0,
                               rbf_scale=(1.5, 1.2, 7.0, 5.0))
     rng = np.random.default_rng(7)
-    ctrl = design.controller((0.3, -0.4))
+    ctrl = with_offset(design, (0.3, -0.4))
     n_feat = grid**4 + (4 if rbf_linear else 0)
-    assert design.n_features == n_feat
     assert ctrl.n_states == 2 + 2 * n_feat
     for _ in range(5):
         t = rng.uniform(0, 0.1)
@@ -201,7 +215,7 @@ def test_rbf_estimate_is_w_transpose_phi(rbf_input, rbf_linear, grid):
         s, _ = surface_of(design, t, xc, y, r, (0.3, -0.4))
         # W_hat' = F phi S^T (Eq. (34)), laid out like W.
         np.testing.assert_allclose(dxc[2:].reshape(n_feat, 2),
-                                   design.rbf_learning_rate * np.outer(phi, s),
+                                   design.F * np.outer(phi, s),
                                    rtol=1e-12, atol=1e-12)
 
 
@@ -209,11 +223,11 @@ def test_rbf_linear_features_represent_gamma_exactly():
     # docs/theory.md §8: with the state input and the linear features, W with the block
     # -([K M] diag(s))^T on the linear features and zeros elsewhere gives Gamma exactly.
     design = ControllerDesign(kind="nbpidgsmc", rbf_linear=True)
-    p = design.model
+    p = PAPER_DIMENSIONLESS
     km = np.hstack([p.stiffness, p.damping_coriolis()])
     w_lin = -(km @ np.diag(design.rbf_scale)).T
-    xc = np.zeros(2 + 2 * design.n_features)
-    xc[2 + 2 * design.n_rbf_nodes:] = w_lin.ravel()
+    xc = np.zeros(2 + 2 * n_features(design))
+    xc[2 + 2 * design.rbf_grid**4:] = w_lin.ravel()
     y = np.array([0.4, -0.9, 3.0, -5.5])
     _, _, out = evaluate(design.controller(), 0.0, xc, y, np.zeros(6))
     np.testing.assert_allclose(out[2:4], gamma_of(p, y), rtol=1e-12)  # rounding only
@@ -223,9 +237,9 @@ def test_rbf_linear_features_represent_gamma_exactly():
 @pytest.mark.parametrize("normalised", [True, False])
 def test_fuzzy_term_is_theta_transpose_psi(normalised):
     design = ControllerDesign(kind="nbpidgsmfc", fuzzy_normalised=normalised,
-                              fuzzy_learning_rate=3.5, fuzzy_width=4.0,
+                              gamma=3.5, fuzzy_width=4.0,
                               fuzzy_centres=(-8.0, 1.0, 12.0))
-    ctrl = design.controller((0.0, 0.0))
+    ctrl = with_offset(design, (0.0, 0.0))
     rng = np.random.default_rng(11)
     r = np.array([0.1, 0.2, 1.0, -1.0, 0.0, 0.0])
     for s_target in [(-20.0, 0.0), (-3.0, 0.4), (5.0, 12.0), (30.0, -9.0)]:
@@ -253,7 +267,7 @@ def test_normalised_fuzzy_term_at_large_surface(s_value):
     # h_hat is theta_PM (theta_NM) to far below rounding: psi_ZO / psi_PM at S = 150 is
     # exp(((150-10)^2 - 150^2) / 25) = exp(-116).
     design = ControllerDesign(kind="nbpidgsmfc")
-    ctrl = design.controller((0.0, 0.0))
+    ctrl = with_offset(design, (0.0, 0.0))
     xc = design.initial_state()
     r = np.zeros(6)
     y = np.array([0.0, 0.0, s_value / 2, 0.0])  # S = (2 e1', 0) with e1 = 0, f0 = 0
@@ -264,7 +278,7 @@ def test_normalised_fuzzy_term_at_large_surface(s_value):
     theta = np.asarray(design.theta0)
     # Rounding only.
     assert out[4] == pytest.approx(theta @ psi, rel=1e-12)
-    np.testing.assert_allclose(dxc[-6:-3], design.fuzzy_learning_rate * psi * s_value,
+    np.testing.assert_allclose(dxc[-6:-3], design.gamma * psi * s_value,
                                rtol=1e-12, atol=1e-12)
 
 
@@ -280,7 +294,7 @@ def test_fuzzy_default_initial_parameters_follow_theta0():
 
 # -- 5. the switching term ---------------------------------------------------------------
 def _switch(design, s_target):
-    ctrl = design.controller((0.0, 0.0))
+    ctrl = with_offset(design, (0.0, 0.0))
     r = np.array([0.0, 0.0, 2.0, -1.0, 0.0, 0.0])
     # e1 = 0, integral 0, f0 = 0, so S = 2 e1'.
     y = np.concatenate([r[0:2], r[2:4] + np.asarray(s_target, float) / 2])
@@ -292,7 +306,7 @@ def _switch(design, s_target):
 
 @pytest.mark.parametrize("s", [(3.0, -4.0), (1e-6, 2e-6), (-0.02, 0.0), (50.0, 50.0)])
 def test_hard_switching_is_rho_times_unit_direction(s):
-    design = ControllerDesign(kind="bpidgsmc", switching_gain=73.0)
+    design = ControllerDesign(kind="bpidgsmc", rho=73.0)
     s, usw = _switch(design, s)
     # rho S / |S| with the Euclidean norm (docs/theory.md §7): magnitude rho, direction S.
     assert np.linalg.norm(usw) == pytest.approx(73.0, rel=1e-13)
@@ -349,7 +363,7 @@ def test_params_override_changes_output_without_rebuilding():
     # A point off the surface: S = 2 e1' - f0 = 2 * (0.5, -0.25) with f0 = 0.
     uin = np.array([0.0, 0.0, 1.5, 0.75, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0])
     base = sys.output(0.0, x, uin)
-    half = sys.output(0.0, x, uin, params={"switching_gain": 50.0})
+    half = sys.output(0.0, x, uin, params={"rho": 50.0})
     again = sys.output(0.0, x, uin)
     # u_sw is proportional to rho: halving rho halves it...
     np.testing.assert_allclose(half[6:8], 0.5 * base[6:8], rtol=1e-13)
@@ -358,11 +372,11 @@ def test_params_override_changes_output_without_rebuilding():
     # The override is not sticky: the defaults come back on the next call.
     np.testing.assert_array_equal(again, base)
     # Same as a system built with that gain.
-    np.testing.assert_allclose(half, bpidgsmc(switching_gain=50.0).output(0.0, x, uin),
+    np.testing.assert_allclose(half, bpidgsmc(rho=50.0).output(0.0, x, uin),
                                rtol=1e-14)
-    # The global offset is a parameter too: S = 2 e1' + ... - f0 at t = 0.
-    shifted = sys.output(0.0, x, uin, params={"global_offset": (1.0, -2.0)})
-    np.testing.assert_allclose(shifted[2:4], base[2:4] - [1.0, -2.0], rtol=1e-14)
+    # params are the config keys the kind uses, checked like the design's.
+    with pytest.raises(ParameterError, match="rho"):
+        sys.output(0.0, x, uin, params={"rho": -1.0})
 
 
 @pytest.mark.parametrize("kind", ["bpidgsmc", "nbpidgsmc", "nbpidgsmfc"])
@@ -379,15 +393,15 @@ def test_closed_loop_builds_without_warning(kind):
 
 # -- 7. design validation ----------------------------------------------------------------
 @pytest.mark.parametrize(("changes", "field"), [
-    ({"switching_gain": -1.0}, "switching_gain"),
-    ({"singular_regularisation": 0.0}, "singular_regularisation"),
-    ({"singular_regularisation": -0.1}, "singular_regularisation"),
-    ({"kind": "pid"}, "kind"),
+    ({"kind": "bpidgsmc", "rho": -1.0}, "rho"),
+    ({"delta": 0.0}, "delta"),
+    ({"delta": -0.1}, "delta"),
+    ({"kind": "no-such-kind"}, "kind"),
     ({"rbf_grid": 0}, "rbf_grid"),
     ({"rbf_grid": 2.0}, "rbf_grid"),
     ({"theta0": (-100.0, 100.0)}, "theta0"),
     ({"rbf_scale": (1.0, 1.0, 1.0, 0.0)}, "rbf_scale"),
-    ({"boundary_layer": float("nan")}, "boundary_layer"),
+    ({"kind": "nbpidgsmc", "boundary_layer": float("nan")}, "boundary_layer"),
     ({"rbf_input": "velocity"}, "rbf_input"),
 ])
 def test_design_validation_names_the_field(changes, field):
@@ -400,8 +414,8 @@ def test_design_validation_names_the_field(changes, field):
 
 def test_design_replace_rejects_unknown_field():
     with pytest.raises(ParameterError) as info:
-        ControllerDesign().replace(switching_gian=3.0)
-    assert info.value.field == "switching_gian"
+        ControllerDesign().replace(rhoo=3.0)
+    assert info.value.field == "rhoo"
 
 
 # -- 8. a user's own law -----------------------------------------------------------------
@@ -443,8 +457,9 @@ def _pd_controller():
 def test_user_law_tracks_with_the_linear_error_dynamics():
     ctrl = _pd_controller()
     none = Disturbance(kind="none")
-    fast = simulate(ctrl, disturbance=none, t_final=1.0)
-    pc = simulate(ctrl, disturbance=none, t_final=1.0, engine="python-control")
+    fast = simulate(ctrl, disturbance=none, t_final=1.0, transient=0.5)
+    pc = simulate(ctrl, disturbance=none, t_final=1.0, transient=0.5,
+                  engine="python-control")
     assert not fast.diverged and not pc.diverged
     # Same compiled law, same fixed-step RK4: only the order of floating-point
     # operations can differ.

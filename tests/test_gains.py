@@ -13,8 +13,9 @@ from gyroctl.gains import (
     run_checks,
     surface_decay_check,
 )
-from gyroctl.laws import KINDS, ControllerDesign
+from gyroctl.laws import ControllerDesign
 from gyroctl.linear import linear_loop
+from gyroctl.spec import PAPER_KINDS as KINDS
 from gyroctl.uncertainty import UncertainBox
 
 
@@ -48,7 +49,7 @@ def test_robust_stability_is_bounded_by_the_slowest_vertex():
 
 
 def test_unstable_gains_are_never_feasible():
-    design = ControllerDesign(kind="bpidgsmc", proportional_gain=-300.0)
+    design = ControllerDesign(kind="bpidgsmc", lambda1=-300.0)
     assert surface_decay_check(design, 0.0).status == "infeasible"
     assert robust_stability_check(design, UncertainBox()).status == "infeasible"
     assert hinf_bound_check(design).status == "infeasible"
@@ -115,13 +116,10 @@ def test_gain_map_cli(run_cli, tmp_path):
     assert proc.returncode == 2 and "lmi.map.x_gain" in proc.stderr
 
 
-def test_gain_map_gains_match_the_schema_and_are_validated():
-    from gyroctl.config import SCHEMA
+def test_gain_map_gains_are_validated():
     from gyroctl.errors import ParameterError
-    from gyroctl.gains import MAP_GAINS, gain_map
+    from gyroctl.gains import gain_map
 
-    # The schema repeats the list (it may not import the laws): the two must agree.
-    assert SCHEMA["lmi.map"].key("x_gain").choices == MAP_GAINS
     with pytest.raises(ParameterError, match="y_gain"):
         gain_map(ControllerDesign(), "lambda1", [1.0], "lambda1", [2.0], decay_rate=0.05)
     with pytest.raises(ParameterError, match="rho"):

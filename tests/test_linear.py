@@ -14,8 +14,11 @@ from scipy.optimize import minimize_scalar
 
 from gyroctl import linear as ln
 from gyroctl.errors import ParameterError
-from gyroctl.laws.design import KINDS, LAWS, ControllerDesign
+from gyroctl.laws import registry
+from gyroctl.laws.design import ControllerDesign
 from gyroctl.parameters import PAPER_DIMENSIONLESS
+from gyroctl.sources import Reference
+from gyroctl.spec import PAPER_KINDS as KINDS
 
 
 def _db(x):
@@ -52,7 +55,7 @@ def _exact_gain(p, i, j, w):
 
 def test_plant_peaks_within_0p1_db_of_bounded_maximisation():
     p = PAPER_DIMENSIONLESS
-    analysis = ln.analyse_plant(p)
+    analysis = ln.analyze_plant(p)
     omega = analysis.omega
     response = np.asarray(analysis.response.complex).reshape(2, 2, omega.size)
     for mode in analysis.modal.modes:
@@ -81,7 +84,7 @@ def _db_matrix(m):
 
 
 def test_plant_hinf_norm_matches_grid_peak():
-    analysis = ln.analyse_plant()
+    analysis = ln.analyze_plant()
     # control.norm (slycot AB13DD) against the largest singular value on the grid:
     # the grid misses the peak by at most the grid bound (0.05 dB), never exceeds it.
     grid_peak = analysis.singular_values[0].max()
@@ -104,7 +107,7 @@ def test_uncoupled_plant_has_no_coupling():
     # omega_xy = d_xy = omega_z = 0: two independent axes, G diagonal, so the RGA is
     # the identity (rga_11 = 1) and there is no cross-axis response (None, not -inf).
     p = PAPER_DIMENSIONLESS.replace(omega_xy=0.0, d_xy=0.0, omega_z=0.0)
-    coupling = ln.analyse_plant(p).coupling
+    coupling = ln.analyze_plant(p).coupling
     assert coupling["x_to_y_db"] is None and coupling["y_to_x_db"] is None
     assert coupling["rga_11"] == pytest.approx([1.0, 1.0], abs=1e-12)
 
@@ -189,11 +192,11 @@ def test_mimo_disk_margin_of_decoupled_loops_is_the_smaller():
 
 DESIGNS = [
     {},  # the paper's gains
-    {"backstepping_gain": 5.0, "proportional_gain": 40.0, "integral_gain": 3.0,
-     "switching_gain": 50.0, "fuzzy_centres": (-2.0, 0.5, 3.0), "fuzzy_width": 1.5,
+    {"c1": 5.0, "lambda1": 40.0, "lambda2": 3.0,
+     "rho": 50.0, "fuzzy_centres": (-2.0, 0.5, 3.0), "fuzzy_width": 1.5,
      "theta0": (-80.0, 10.0, 120.0),
      "model": PAPER_DIMENSIONLESS.replace(omega_z=0.3, d_xy=0.004)},
-    {"fuzzy_normalised": False, "singular_regularisation": 0.5},
+    {"fuzzy_normalised": False, "delta": 0.5},
 ]
 
 
@@ -201,9 +204,14 @@ DESIGNS = [
 @pytest.mark.parametrize("changes", DESIGNS)
 @pytest.mark.parametrize("phi", [1.0, 0.25])
 def test_linear_controller_is_the_jacobian_of_the_law(kind, changes, phi):
-    design = ControllerDesign(kind=kind, boundary_layer=phi, **changes)
-    law = LAWS[kind]
-    p = design.pack((0.0, 0.0))  # offset 0: the global term f = 0
+    # The changes that apply to this kind (a key a kind does not use is an error).
+    base = ControllerDesign(kind=kind)
+    applicable = {k: v for k, v in {"boundary_layer": phi, **changes}.items()
+                  if k == "model" or base.uses(k)}
+    design = ControllerDesign(kind=kind, **applicable)
+    law = registry.get(kind).law
+    # Zero initial state and zero reference: the offset f0 = 0, so the global term f = 0.
+    p = design.pack(np.zeros(4), Reference(amplitude=(0.0, 0.0)))
     x0 = design.initial_state()  # int_e = 0, W_hat = 0, theta_hat = theta0
     r = np.zeros(6)  # zero reference qd = qd' = qd'' = 0
 
@@ -286,7 +294,7 @@ def test_channel_loops_close_to_the_same_poles():
 
 def test_loop_hinf_matches_grid_peak_and_disk_margin_is_reported():
     loop = ln.linear_loop(ControllerDesign(kind="bpidgsmc"), boundary_layer=1.0)
-    a = ln.analyse_loop(loop)
+    a = ln.analyze_loop(loop)
     assert a.stable
     sys = loop.disturbance_to_error()
     h = np.asarray(control.frequency_response(sys, a.omega).complex).reshape(2, 2, -1)
@@ -321,8 +329,8 @@ def _walk(obj):
 def test_unstable_configuration_reports_nulls(kind):
     # lambda1 = -300: c1 + lambda1 = -290 < 0, so 2 s^2 - 290 s + 10 has roots in the
     # right half plane (Theory, Section 3): every loop is unstable.
-    design = ControllerDesign(kind=kind, proportional_gain=-300.0)
-    a = ln.analyse_loop(ln.linear_loop(design, boundary_layer=1.0))
+    design = ControllerDesign(kind=kind, lambda1=-300.0)
+    a = ln.analyze_loop(ln.linear_loop(design, boundary_layer=1.0))
     d = a.as_dict()
     assert d["stable"] is False
     for key in ("disk_margin", "disk_gain_margin_db", "disk_phase_margin_deg",

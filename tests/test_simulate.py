@@ -17,6 +17,7 @@ import pytest
 from gyroctl import PAPER_DIMENSIONLESS, ParameterError
 from gyroctl.errors import ExitCode
 from gyroctl.laws import Controller, ControllerDesign, global_offset
+from gyroctl.laws.paper import PARAMETERS
 from gyroctl.metrics import compute_metrics
 from gyroctl.simulation import (
     ClosedLoopResponse,
@@ -27,10 +28,15 @@ from gyroctl.simulation import (
 from gyroctl.sources import Disturbance, Reference, seed_sequence
 from gyroctl.systems import closed_loop
 
+# Most runs here are short: they check trajectories, not the steady-state metrics, so
+# the warning that t_final <= transient leaves those null is expected (its own test is
+# test_short_horizon_warns_and_nulls_the_steady_state_metrics).
+pytestmark = pytest.mark.filterwarnings("ignore:t_final = .* <= transient:UserWarning")
+
 NONE = Disturbance(kind="none")
 # The paper's gains (Sec. IV).
 C1, LAMBDA1, LAMBDA2, K_DECAY, RHO = 10.0, 100.0, 10.0, 100.0, 100.0
-DELTA = 0.1  # the default singular_regularisation
+DELTA = 0.1  # the default delta
 H = 1e-3  # the default step
 
 
@@ -138,7 +144,10 @@ def test_lyapunov_inequality_22_corrected(on_surface, disturbance):
     # S(0) = 2 e1'(0) = -2 qd'(0), |S(0)| = 16, and the reaching phase is visible.
     f0 = np.array(global_offset(design, np.zeros(4), ref.evaluate(0.0))) if on_surface \
         else np.zeros(2)
-    ctrl = design.controller(f0)
+    ctrl = design.controller(np.zeros(4), ref)
+    p = ctrl.parameters.copy()
+    p[PARAMETERS.slice("f0")] = f0
+    ctrl = ctrl.replace(parameters=p)
     resp = simulate(ctrl, disturbance=disturbance, t_final=2.0, step=H)
     assert not resp.diverged
     t = resp.time
@@ -301,7 +310,7 @@ def test_adaptive_estimates_bounded_over_the_paper_scenario():
 def test_unstable_design_is_reported_as_diverged(engine):
     # lambda1 = -300: 2 s^2 + (10 - 300) s + 10 has a root at +145, so the reduced
     # dynamics on the surface are unstable and |dq| passes the bound 1e3 quickly.
-    design = ControllerDesign(kind="bpidgsmc", proportional_gain=-300.0)
+    design = ControllerDesign(kind="bpidgsmc", lambda1=-300.0)
     resp = simulate(design, t_final=2.0, engine=engine)
     assert resp.diverged
     assert not resp.success
@@ -385,7 +394,9 @@ def test_sample_time_not_a_multiple_of_the_step():
                  step=1e-3)
     assert info.value.field == "disturbance.sample_time"
     # A multiple is accepted: 3e-3 = 3 steps.
-    assert SimulationSettings(step=1e-3).steps_per_sample(3e-3) == 3
+    assert SimulationSettings(step=1e-3).steps_per_sample(Disturbance(sample_time=3e-3)) == 3
+    # A kind that does not hold samples is one sample per step, at any step.
+    assert SimulationSettings(step=1.5e-3, t_final=0.3).steps_per_sample(NONE) == 1
 
 
 def test_settings_through_keywords_and_object_agree():

@@ -9,8 +9,9 @@ import pytest
 
 from gyroctl import linear as ln
 from gyroctl.errors import ParameterError
-from gyroctl.laws.design import KINDS, ControllerDesign
+from gyroctl.laws.design import ControllerDesign
 from gyroctl.parameters import DIMENSIONLESS_FIELDS, PAPER_DIMENSIONLESS
+from gyroctl.spec import PAPER_KINDS as KINDS
 from gyroctl.uncertainty import UncertainBox, evaluate_uncertainty
 
 P = PAPER_DIMENSIONLESS
@@ -99,7 +100,7 @@ def test_evaluation_worst_case_agrees_with_the_nominal_analysis():
     # refined around the plant's and the loop's poles) of the worst plant.
     plant = box.parameters(res.points[worst["index"]])
     design = ControllerDesign(kind=worst["loop"])
-    full = ln.analyse_loop(ln.linear_loop(design, plant, boundary_layer=1.0))
+    full = ln.analyze_loop(ln.linear_loop(design, plant, boundary_layer=1.0))
     # The sample grid's refinement bound: 1e-5 relative (docstring of disk_margin).
     assert worst["disk_margin"] == pytest.approx(full.disk.alpha, rel=1e-5)
     assert worst["parameters"]["omega_z"] == pytest.approx(plant.omega_z)
@@ -110,7 +111,7 @@ def test_evaluation_worst_case_agrees_with_the_nominal_analysis():
 
 def test_unstable_design_is_the_worst_case_with_zero_margin():
     # lambda1 = -300: unstable for every plant (Theory, Section 3: 2 s^2 - 290 s + 10).
-    design = ControllerDesign(proportional_gain=-300.0)
+    design = ControllerDesign(lambda1=-300.0)
     box = UncertainBox(k_xx=0.0, k_yy=0.0, k_xy=0.0, d_xx=0.0, d_yy=0.0, d_xy=0.1)
     res = evaluate_uncertainty(design, box, samples=2, boundary_layer=1.0)
     assert not res.robustly_stable_sampled

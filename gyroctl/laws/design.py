@@ -1,75 +1,43 @@
-"""Controller designs: gains and network choices, validated, packed for the laws.
+"""Controller designs and runnable controllers.
 
-A :class:`ControllerDesign` holds everything the paper's three controllers need, with
-the paper's values as defaults (Sec. IV: ``c1 = 10``, ``lambda1 = 100``,
-``lambda2 = 10``, ``k = 100``, ``rho = 100``, ``F = 50``, ``gamma = 10``) and
-gyroctl's resolutions of what the paper leaves open (``paper-notes.md`` items 7, 9,
-10; see the docs page "Theory and departures from the paper"). Public names are full
-words; the paper's symbols are the config keys (:data:`CONFIG_KEYS`).
+A :class:`ControllerDesign` holds the gains and choices of any registered controller
+kind, keyed by the config keys, which are the paper's symbols (``c1``, ``lambda1``,
+``lambda2``, ``k``, ``rho``, ``delta``, ``F``, ``gamma``, ``theta0``, ...): one name in
+TOML, in Python and in JSON. Its fields, defaults and checks come from the spec
+(:mod:`gyroctl.spec.declarations`); the defaults are the paper's values where it gives
+them (Sec. IV) and gyroctl's resolutions of what it leaves open (docs page "Theory and
+departures from the paper"). A key the kind does not use is an error.
 
 :class:`Controller` is what the closed-loop builders and the engine run: a compiled
 law, its packed parameter vector, its initial state and the names of its states and
-outputs. A user's own law becomes a :class:`Controller` the same way.
+outputs. A design becomes one with :meth:`ControllerDesign.controller`; a user's own
+law becomes one directly.
+
+The nominal model rule: a design's ``model`` is the controller's nominal model; left
+at ``None`` (the default), it is the true plant of the loop the controller is closed
+around, in Python and in the command line alike.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import itertools
 from dataclasses import dataclass
 
 import numpy as np
 
-from gyroctl._checks import real_number as _finite
-from gyroctl._checks import real_vector as _vector
 from gyroctl._numba import compile_law
 from gyroctl.errors import ParameterError
-from gyroctl.laws import controllers as _c
-from gyroctl.parameters import PAPER_DIMENSIONLESS, DimensionlessParameters
+from gyroctl.laws import registry
+from gyroctl.laws.layout import Layout
+from gyroctl.parameters import (
+    PAPER_DIMENSIONLESS,
+    DimensionlessParameters,
+    PhysicalParameters,
+    as_dimensionless,
+)
+from gyroctl.spec import SPEC, record
 
-__all__ = [
-    "CONFIG_KEYS",
-    "KINDS",
-    "LAWS",
-    "Controller",
-    "ControllerDesign",
-    "global_offset",
-]
-
-KINDS = ("bpidgsmc", "nbpidgsmc", "nbpidgsmfc")
-"""The paper's controllers: BPIDGSMC (Sec. III-A), NBPIDGSMC (III-B), NBPIDGSMFC (III-C)."""
-
-LAWS = {
-    "bpidgsmc": _c.bpidgsmc_law,
-    "nbpidgsmc": _c.nbpidgsmc_law,
-    "nbpidgsmfc": _c.nbpidgsmfc_law,
-}
-"""The compiled law of each kind."""
-
-CONFIG_KEYS = {
-    "kind": "kind",
-    "c1": "backstepping_gain",
-    "lambda1": "proportional_gain",
-    "lambda2": "integral_gain",
-    "k": "global_decay_rate",
-    "rho": "switching_gain",
-    "delta": "singular_regularisation",
-    "boundary_layer": "boundary_layer",
-    "F": "rbf_learning_rate",
-    "gamma": "fuzzy_learning_rate",
-    "rbf_input": "rbf_input",
-    "rbf_grid": "rbf_grid",
-    "rbf_width": "rbf_width",
-    "rbf_scale": "rbf_scale",
-    "rbf_linear": "rbf_linear",
-    "fuzzy_centres": "fuzzy_centres",
-    "fuzzy_width": "fuzzy_width",
-    "fuzzy_normalised": "fuzzy_normalised",
-    "theta0": "theta0",
-}
-"""``[controller]`` config key (the paper's symbol) -> :class:`ControllerDesign` field."""
-
-OUTPUT_NAMES = ("s[0]", "s[1]", "gamma_hat[0]", "gamma_hat[1]", "u_sw[0]", "u_sw[1]")
+__all__ = ["Controller", "ControllerDesign", "as_design"]
 
 
 @dataclass(frozen=True)
@@ -92,7 +60,17 @@ class Controller:
     output_names : sequence of str, optional
         Names of the law's outputs ``out`` besides ``u`` (default none).
     design : ControllerDesign or None
-        The design it was made from, for the built-in laws.
+        The design it was made from, for the registered kinds.
+    context : dict or None
+        What a design was made into this controller with (``x0``, ``reference``,
+        ``plant``), so that changed gains can be packed the same way.
+
+    Raises
+    ------
+    ParameterError
+        If a name holds a ``.``, or (for a design) ``parameters`` or ``initial_state``
+        does not have the length of its kind's layout: a compiled law would read or
+        write past the end of the array.
     """
 
     name: str
@@ -102,11 +80,16 @@ class Controller:
     state_names: tuple[str, ...] = ()
     output_names: tuple[str, ...] = ()
     design: ControllerDesign | None = None
+    context: dict | None = dataclasses.field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
         object.__setattr__(self, "law", compile_law(self.law))
         p = np.ascontiguousarray(self.parameters, dtype=float).ravel()
         x0 = np.ascontiguousarray(self.initial_state, dtype=float).ravel()
+        if self.design is not None:
+            kind = registry.get(self.design.kind)
+            p = kind.parameter_layout(self.design).check(p, "parameters")
+            x0 = kind.state_layout(self.design).check(x0, "initial_state")
         object.__setattr__(self, "parameters", p)
         object.__setattr__(self, "initial_state", x0)
         names = tuple(self.state_names) or tuple(f"xc[{i}]" for i in range(x0.size))
@@ -130,217 +113,177 @@ class Controller:
         """Number of outputs besides ``u``."""
         return len(self.output_names)
 
+    @property
+    def state_layout(self) -> Layout:
+        """The blocks of the controller state (one block ``xc`` for a user's law)."""
+        if self.design is not None:
+            return registry.get(self.design.kind).state_layout(self.design)
+        return Layout((("xc", self.n_states),))
+
+    def check_parameters(self, parameters) -> np.ndarray:
+        """``parameters`` as a vector of the length this controller's law reads.
+
+        Parameters
+        ----------
+        parameters : array_like
+            A replacement for :attr:`parameters`.
+
+        Returns
+        -------
+        numpy.ndarray
+
+        Raises
+        ------
+        ParameterError
+            On a length mismatch.
+        """
+        return Layout((("p", self.parameters.size),)).check(parameters, "parameters")
+
+    def check_state(self, state) -> np.ndarray:
+        """``state`` as a controller state of the length this law reads and writes.
+
+        Parameters
+        ----------
+        state : array_like
+            A replacement for :attr:`initial_state`.
+
+        Returns
+        -------
+        numpy.ndarray
+
+        Raises
+        ------
+        ParameterError
+            On a length mismatch.
+        """
+        return Layout((("xc", self.n_states),)).check(state, "initial_controller_state")
+
     def replace(self, **changes) -> Controller:
         """A copy with some fields changed."""
         return dataclasses.replace(self, **changes)
 
 
-@dataclass(frozen=True)
+@record(SPEC, "controller", selector="kind")
 class ControllerDesign:
-    """Gains and design choices of the paper's three controllers.
+    """Gains and design choices of a controller, keyed by the config keys.
 
-    Parameters
-    ----------
-    kind : {"bpidgsmc", "nbpidgsmc", "nbpidgsmfc"}
-        BPIDGSMC (model-based ``Gamma``, fixed switching), NBPIDGSMC (RBF estimate,
-        fixed switching), NBPIDGSMFC (RBF estimate, adaptive fuzzy switching).
-    backstepping_gain : float
-        ``c1`` of the virtual control (11) [1/time unit]; paper: 10 (``c(0)``).
-    proportional_gain : float
-        ``lambda1`` of the surface (17) [1/time unit]; paper: 100.
-    integral_gain : float
-        ``lambda2`` of the surface (17) [1/time unit^2]; paper: 10.
-    global_decay_rate : float
-        ``k`` of the global term ``f = f0 exp(-k t)`` [1/time unit]; paper: 100.
-    switching_gain : float
-        ``rho`` of the switching term [force units]; paper: 100. Also the scale of
-        the default initial fuzzy parameters.
-    singular_regularisation : float
-        ``delta`` in ``S e1'e2 / (|S|^2 + delta^2)`` [surface units]; > 0. Default 0.1
-        (the paper's term is singular at ``S = 0``, where the run starts).
-    boundary_layer : float
-        ``phi`` in ``rho S / max(|S|, phi)`` [surface units]; 0 (default) is the
-        paper's hard switching.
-    rbf_learning_rate : float
-        ``F`` of the weight law (34) [-]; paper: 50.
-    fuzzy_learning_rate : float
-        ``gamma`` of the fuzzy law (46) [-]; paper: 10.
-    rbf_input : {"state", "error"}
-        Network input: the state ``X = [q, q']`` (default; ``Gamma(X)`` is a function
-        of the state) or the paper's literal ``[e1, e1']``.
-    rbf_grid : int
-        Gaussian nodes per input dimension, on a grid over ``[-1, 1]`` in scaled
-        units: ``rbf_grid**4`` nodes (default 3: 81 nodes).
-    rbf_width : float
-        Width ``sigma`` of the Gaussians, in scaled units (default 1.0, the grid
-        spacing for ``rbf_grid = 3``).
-    rbf_scale : sequence of 4 floats
-        Scales dividing the input before the Gaussians (default
-        ``(1.5, 1.5, 7.0, 7.0)``: the ranges of ``q`` and ``q'`` on the paper's
-        reference).
-    rbf_linear : bool
-        Append the scaled input itself as four linear features (default false).
-        ``Gamma(X)`` is linear in ``X``, so it can then be represented exactly.
-    fuzzy_centres : sequence of 3 floats
-        Centres of the memberships NM, ZO, PM (paper: -10, 0, 10).
-    fuzzy_width : float
-        Width of the memberships ``exp(-((S - c) / width)^2)`` (paper: 5).
-    fuzzy_normalised : bool
-        Normalise the fuzzy basis (centre-average defuzzifier, default true).
-    theta0 : sequence of 3 floats
-        Initial fuzzy parameters for NM, ZO, PM on each axis (default
-        ``(-100, 0, 100)``: the fixed switching ``rho = 100`` that the fuzzy term
-        replaces).
-    model : DimensionlessParameters
-        The nominal model used by BPIDGSMC for ``Gamma(X)`` (default: the paper's).
+    Every keyword is the ``[controller]`` key of the same name; a key that ``kind``
+    does not use is an error (``ControllerDesign(kind="nbpidgsmfc", rho=50)`` raises).
+    The units are the paper's dimensionless ones (docs, "Conventions").
+
+    {parameters}
+    model : DimensionlessParameters or PhysicalParameters, optional
+        The controller's nominal model (physical parameters are made dimensionless).
+        Default ``None``: the true plant of the loop the controller is closed around.
 
     Raises
     ------
     ParameterError
-        For a value out of range, naming the field.
+        For a value out of range or a key the kind does not use, naming the field.
+
+    Examples
+    --------
+    >>> import gyroctl
+    >>> d = gyroctl.ControllerDesign(kind="nbpidgsmc", rho=50.0, lambda1=120.0)
+    >>> d.rho, d.lambda1
+    (50.0, 120.0)
     """
 
-    kind: str = "nbpidgsmfc"
-    backstepping_gain: float = 10.0
-    proportional_gain: float = 100.0
-    integral_gain: float = 10.0
-    global_decay_rate: float = 100.0
-    switching_gain: float = 100.0
-    singular_regularisation: float = 0.1
-    boundary_layer: float = 0.0
-    rbf_learning_rate: float = 50.0
-    fuzzy_learning_rate: float = 10.0
-    rbf_input: str = "state"
-    rbf_grid: int = 3
-    rbf_width: float = 1.0
-    rbf_scale: tuple[float, float, float, float] = (1.5, 1.5, 7.0, 7.0)
-    rbf_linear: bool = False
-    fuzzy_centres: tuple[float, float, float] = (-10.0, 0.0, 10.0)
-    fuzzy_width: float = 5.0
-    fuzzy_normalised: bool = True
-    theta0: tuple[float, float, float] = (-100.0, 0.0, 100.0)
-    model: DimensionlessParameters = PAPER_DIMENSIONLESS
+    model: DimensionlessParameters | None = None
 
-    def __post_init__(self):
-        if self.kind not in KINDS:
-            raise ParameterError("kind", self.kind, "be one of " + ", ".join(KINDS))
-        for name in ("backstepping_gain", "proportional_gain", "integral_gain",
-                     "global_decay_rate", "switching_gain", "singular_regularisation",
-                     "boundary_layer", "rbf_learning_rate", "fuzzy_learning_rate",
-                     "rbf_width", "fuzzy_width"):
-            object.__setattr__(self, name, _finite(name, getattr(self, name)))
-        for name in ("switching_gain", "boundary_layer", "rbf_learning_rate",
-                     "fuzzy_learning_rate", "global_decay_rate"):
-            if getattr(self, name) < 0:
-                raise ParameterError(name, getattr(self, name), "be >= 0")
-        for name in ("singular_regularisation", "rbf_width", "fuzzy_width"):
-            if not getattr(self, name) > 0:
-                raise ParameterError(name, getattr(self, name), "be > 0")
-        if self.rbf_input not in ("state", "error"):
-            raise ParameterError("rbf_input", self.rbf_input, 'be "state" or "error"')
-        if isinstance(self.rbf_grid, bool) or not isinstance(self.rbf_grid, int | np.integer):
-            raise ParameterError("rbf_grid", self.rbf_grid, "be an integer")
-        if not 1 <= self.rbf_grid <= 9:
-            raise ParameterError("rbf_grid", self.rbf_grid, "be between 1 and 9 (9^4 nodes)")
-        object.__setattr__(self, "rbf_scale", _vector("rbf_scale", self.rbf_scale, 4))
-        if min(self.rbf_scale) <= 0:
-            raise ParameterError("rbf_scale", self.rbf_scale, "have entries > 0")
-        object.__setattr__(self, "fuzzy_centres", _vector("fuzzy_centres", self.fuzzy_centres, 3))
-        object.__setattr__(self, "theta0", _vector("theta0", self.theta0, 3))
-        for name in ("rbf_linear", "fuzzy_normalised"):
-            if not isinstance(getattr(self, name), bool | np.bool_):
-                raise ParameterError(name, getattr(self, name), "be true or false")
-        if not isinstance(self.model, DimensionlessParameters):
-            raise ParameterError("model", self.model, "be DimensionlessParameters")
+    def _check(self):
+        if isinstance(self.model, PhysicalParameters):
+            object.__setattr__(self, "model", as_dimensionless(self.model))
+        if self.model is not None and not isinstance(self.model, DimensionlessParameters):
+            raise ParameterError("model", self.model,
+                                 "be PhysicalParameters, DimensionlessParameters or None")
 
-    # -- derived sizes and names -------------------------------------------------------
+    # -- the kind -------------------------------------------------------------------------
     @property
-    def n_rbf_nodes(self) -> int:
-        """Number of Gaussian nodes, ``rbf_grid**4``."""
-        return self.rbf_grid**4
+    def implementation(self) -> registry.ControllerKind:
+        """The registry entry of :attr:`kind` (law, layouts, linearisation)."""
+        return registry.get(self.kind)
 
     @property
-    def n_features(self) -> int:
-        """Number of RBF features ``L`` (nodes, plus 4 linear features if enabled)."""
-        return self.n_rbf_nodes + (4 if self.rbf_linear else 0)
+    def label(self) -> str:
+        """Display name of the kind (``"NBPIDGSMFC"``)."""
+        return registry.label(self.kind)
 
     @property
     def has_rbf(self) -> bool:
-        """Whether the kind uses the RBF estimate."""
-        return self.kind != "bpidgsmc"
+        """Whether the kind estimates ``Gamma(X)`` with an RBF network."""
+        return self.implementation.estimate == "rbf"
 
     @property
     def has_fuzzy(self) -> bool:
         """Whether the kind uses the adaptive fuzzy switching."""
-        return self.kind == "nbpidgsmfc"
+        return self.implementation.switching == "fuzzy"
+
+    def uses(self, key: str) -> bool:
+        """Whether the kind uses the ``[controller]`` key ``key``."""
+        return key in self.implementation.keys
 
     def state_names(self) -> tuple[str, ...]:
         """Names of the controller states, in the law's layout."""
-        names = ["int_e[0]", "int_e[1]"]
-        if self.has_rbf:
-            names += [f"w_hat[{i}]" for i in range(2 * self.n_features)]
-        if self.has_fuzzy:
-            names += [f"theta_hat[{i}]" for i in range(6)]
-        return tuple(names)
+        return self.implementation.state_layout(self).signal_names()
 
     def initial_state(self) -> np.ndarray:
-        """Initial controller state: zero integrals, ``W_hat(0) = 0``, ``theta_hat(0) = theta0``."""
-        parts = [np.zeros(2)]
-        if self.has_rbf:
-            parts.append(np.zeros(2 * self.n_features))
-        if self.has_fuzzy:
-            parts.append(np.tile(np.asarray(self.theta0), 2))
-        return np.concatenate(parts)
+        """Initial controller state (for the paper's kinds: zero integrals,
+        ``W_hat(0) = 0``, ``theta_hat(0) = theta0``)."""
+        return self.implementation.initial_state(self)
 
-    def _rbf_axis(self) -> np.ndarray:
-        return np.linspace(-1.0, 1.0, self.rbf_grid) if self.rbf_grid > 1 else np.zeros(1)
-
-    def rbf_centres(self) -> np.ndarray:
-        """The ``(rbf_grid**4, 4)`` Gaussian centres [scaled units], a grid over ``[-1, 1]^4``."""
-        return np.array(list(itertools.product(self._rbf_axis(), repeat=4)), dtype=float)
-
-    def pack(self, offset=(0.0, 0.0)) -> np.ndarray:
-        """The parameter vector ``p`` of the laws (layout: :mod:`gyroctl.laws.controllers`).
+    def nominal(self, plant=None) -> DimensionlessParameters:
+        """The nominal model: :attr:`model`, else ``plant``, else the paper's gyroscope.
 
         Parameters
         ----------
-        offset : sequence of 2 floats
-            The global offset ``f0`` [surface units]; see :func:`global_offset`.
+        plant : PhysicalParameters or DimensionlessParameters, optional
+            The true plant of the loop.
+
+        Returns
+        -------
+        DimensionlessParameters
+        """
+        if self.model is not None:
+            return self.model
+        return PAPER_DIMENSIONLESS if plant is None else as_dimensionless(plant)
+
+    def pack(self, x0=(0.0, 0.0, 0.0, 0.0), reference=None, *, plant=None) -> np.ndarray:
+        """The parameter vector ``p`` of the law (layout: the kind's
+        ``parameter_layout``).
+
+        Parameters
+        ----------
+        x0 : sequence of 4 floats
+            Initial plant state [-] (the paper's global term puts it on the surface).
+        reference : Reference, optional
+            The reference (default: the paper's).
+        plant : PhysicalParameters or DimensionlessParameters, optional
+            The true plant, the nominal model when :attr:`model` is ``None``.
 
         Returns
         -------
         numpy.ndarray
         """
-        f0 = _vector("global_offset", offset, 2)
-        header = np.zeros(_c.P_HEADER)
-        header[_c.P_C1] = self.backstepping_gain
-        header[_c.P_LAMBDA1] = self.proportional_gain
-        header[_c.P_LAMBDA2] = self.integral_gain
-        header[_c.P_K] = self.global_decay_rate
-        header[_c.P_F0:_c.P_F0 + 2] = f0
-        header[_c.P_RHO] = self.switching_gain
-        header[_c.P_DELTA] = self.singular_regularisation
-        header[_c.P_PHI] = self.boundary_layer
-        header[_c.P_F] = self.rbf_learning_rate
-        header[_c.P_GAMMA] = self.fuzzy_learning_rate
-        header[_c.P_MODEL:_c.P_MODEL + 7] = self.model.as_array()
-        header[_c.P_RBF_INPUT] = 0.0 if self.rbf_input == "state" else 1.0
-        header[_c.P_RBF_GRID] = self.rbf_grid if self.has_rbf else 0
-        header[_c.P_RBF_LINEAR] = 1.0 if self.rbf_linear else 0.0
-        header[_c.P_RBF_WIDTH] = self.rbf_width
-        header[_c.P_RBF_SCALE:_c.P_RBF_SCALE + 4] = self.rbf_scale
-        header[_c.P_FUZZY_NORMALISED] = 1.0 if self.fuzzy_normalised else 0.0
-        header[_c.P_FUZZY_WIDTH] = self.fuzzy_width
-        header[_c.P_FUZZY_CENTRES:_c.P_FUZZY_CENTRES + 3] = self.fuzzy_centres
-        return np.concatenate([header, self._rbf_axis()])
+        from gyroctl.sources import Reference
 
-    def controller(self, offset=(0.0, 0.0), *, name: str | None = None) -> Controller:
+        reference = reference or Reference()
+        return self.implementation.pack(
+            self, nominal=self.nominal(plant), x0=np.asarray(x0, dtype=float),
+            r0=reference.evaluate(0.0))
+
+    def controller(self, x0=(0.0, 0.0, 0.0, 0.0), reference=None, *, plant=None,
+                   name: str | None = None) -> Controller:
         """This design as a runnable :class:`Controller`.
 
         Parameters
         ----------
-        offset : sequence of 2 floats
-            The global offset ``f0``; see :func:`global_offset`.
+        x0 : sequence of 4 floats
+            Initial plant state [-] (see :meth:`pack`).
+        reference : Reference, optional
+            The reference (default: the paper's).
+        plant : PhysicalParameters or DimensionlessParameters, optional
+            The true plant (the nominal model when :attr:`model` is ``None``).
         name : str, optional
             Controller name; default: the kind.
 
@@ -348,76 +291,105 @@ class ControllerDesign:
         -------
         Controller
         """
+        kind = self.implementation
         return Controller(
             name=name or self.kind,
-            law=LAWS[self.kind],
-            parameters=self.pack(offset),
-            initial_state=self.initial_state(),
-            state_names=self.state_names(),
-            output_names=OUTPUT_NAMES,
+            law=kind.law,
+            parameters=self.pack(x0, reference, plant=plant),
+            initial_state=kind.initial_state(self),
+            state_names=kind.state_layout(self).signal_names(),
+            output_names=kind.output_names,
             design=self,
+            context={"x0": tuple(float(v) for v in x0), "reference": reference,
+                     "plant": plant},
         )
 
-    def replace(self, **changes) -> ControllerDesign:
-        """A copy with some fields changed (validated again)."""
-        unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
-        if unknown:
-            name = sorted(unknown)[0]
-            raise ParameterError(name, changes[name], "be a ControllerDesign field")
-        return dataclasses.replace(self, **changes)
+    def for_kind(self, kind: str) -> ControllerDesign:
+        """The same gains for another kind; keys it does not use are carried, unset.
 
-    def config_values(self) -> dict:
-        """The design as ``[controller]`` config values, keyed by the paper's symbols."""
-        out = {}
-        for key, name in CONFIG_KEYS.items():
-            value = getattr(self, name)
-            out[key] = list(value) if isinstance(value, tuple) else value
-        return out
-
-    @classmethod
-    def from_config(cls, values: dict, model: DimensionlessParameters) -> ControllerDesign:
-        """Build from ``[controller]`` config values (keys are the paper's symbols).
+        Used where one set of gains serves several kinds (``gyroctl reproduce`` and
+        ``analyze`` apply the ``[controller]`` gains to all three of the paper's).
 
         Parameters
         ----------
-        values : dict
-            Config values keyed by :data:`CONFIG_KEYS`.
-        model : DimensionlessParameters
-            The nominal model (the configured gyroscope).
+        kind : str
+            A registered kind.
 
         Returns
         -------
         ControllerDesign
         """
-        kwargs = {CONFIG_KEYS[k]: (tuple(v) if isinstance(v, list) else v)
-                  for k, v in values.items()}
-        return cls(model=model, **kwargs)
+        values = {n: getattr(self, n) for n in self.spec_fields}
+        values["kind"] = registry.get(kind).name
+        return type(self)._carrying(values, self._all_set(), self.model)
+
+    def _all_set(self) -> frozenset:
+        """Every key set, including those carried for other kinds."""
+        return getattr(self, "_set", self.given())
+
+    @classmethod
+    def _carrying(cls, values: dict, set_keys, model) -> ControllerDesign:
+        keys = registry.get(values["kind"]).keys
+        given = {n for n in set_keys if n == "kind" or n in keys}
+        design = cls._unchecked(given=given, model=model, **values)
+        object.__setattr__(design, "_set", frozenset(set_keys))
+        return design
+
+    @classmethod
+    def from_config(cls, values: dict, model=None) -> ControllerDesign:
+        """Build from the ``[controller]`` values a config file sets.
+
+        The keys the config's kind uses are checked as by the constructor; the others
+        are checked and carried, unset, for :meth:`for_kind` (the config was checked
+        against the command's kinds, which may be several).
+
+        Parameters
+        ----------
+        values : dict
+            Config values keyed by the config keys (the others take their defaults).
+        model : DimensionlessParameters or PhysicalParameters, optional
+            The nominal model.
+
+        Returns
+        -------
+        ControllerDesign
+        """
+        kind = values.get("kind", SPEC.table("controller").param("kind").default)
+        keys = registry.get(kind).keys
+        design = cls(**{n: v for n, v in values.items() if n == "kind" or n in keys},
+                     model=model)
+        carried = {n: cls.spec_table.param(n).coerce(v) for n, v in values.items()
+                   if n != "kind" and n not in keys}
+        if not carried:
+            return design
+        all_values = {**{n: getattr(design, n) for n in cls.spec_fields}, **carried}
+        return cls._carrying(all_values, design.given() | set(carried), design.model)
 
 
-def global_offset(design: ControllerDesign, x0, r0) -> tuple[float, float]:
-    """The offset ``f0`` of the global term that puts the initial state on the surface.
-
-    ``f0 = e2(0) + e1'(0) + lambda1 e1(0) = 2 e1'(0) + (c1 + lambda1) e1(0)`` (the
-    integral is zero at ``t = 0``), so that ``S(0) = 0`` (``paper-notes.md`` item 6).
+def as_design(controller, *, name: str = "controller") -> ControllerDesign | None:
+    """A kind string or a design as a :class:`ControllerDesign` (``None`` stays).
 
     Parameters
     ----------
-    design : ControllerDesign
-        Gives ``c1`` and ``lambda1``.
-    x0 : array_like
-        Initial plant state ``[q0, q1, dq0, dq1]`` [-].
-    r0 : array_like
-        Reference at ``t = 0``, ``[qd0, qd1, dqd0, dqd1, ...]`` [-].
+    controller : str, ControllerDesign or None
+        A registered kind (its defaults) or a design.
+    name : str, optional
+        The argument's name, for the error message.
 
     Returns
     -------
-    tuple of 2 floats
-        ``(f0_x, f0_y)`` [surface units].
+    ControllerDesign or None
+
+    Raises
+    ------
+    ParameterError
+        For an unknown kind.
     """
-    x0 = np.asarray(x0, dtype=float)
-    r0 = np.asarray(r0, dtype=float)
-    gain = design.backstepping_gain + design.proportional_gain
-    e = x0[0:2] - r0[0:2]
-    de = x0[2:4] - r0[2:4]
-    f0 = 2.0 * de + gain * e
-    return float(f0[0]), float(f0[1])
+    if controller is None or isinstance(controller, ControllerDesign):
+        return controller
+    if isinstance(controller, str):
+        if controller not in registry.kinds():
+            raise ParameterError(name, controller,
+                                 "be one of " + ", ".join(registry.kinds()))
+        return ControllerDesign(kind=controller)
+    return controller

@@ -3,11 +3,11 @@
 :func:`analyze` reads the ``[gyroscope]``, ``[controller]``, ``[analysis]`` and
 ``[uncertainty]`` tables and computes
 
-* the plant's frequency figures (:func:`gyroctl.linear.analyse_plant`): Bode data of
+* the plant's frequency figures (:func:`gyroctl.linear.analyze_plant`): Bode data of
   the 2x2 ``u -> q``, singular values, H-infinity norm, coupling, pole migration
   with ``omega_z``;
 * for each of BPIDGSMC, NBPIDGSMC and NBPIDGSMFC with the configured gains, the
-  linearised loop's poles, margins and norms (:func:`gyroctl.linear.analyse_loop`);
+  linearised loop's poles, margins and norms (:func:`gyroctl.linear.analyze_loop`);
 * the loops over the uncertain box (:func:`gyroctl.uncertainty.evaluate_uncertainty`).
 
 :func:`write_analysis` writes the figures, ``analysis.json`` and ``samples.csv``.
@@ -26,16 +26,17 @@ import numpy as np
 from gyroctl.config import Config, load_config
 from gyroctl.errors import ParameterError
 from gyroctl.jsonio import write_json
-from gyroctl.laws.design import KINDS, ControllerDesign
+from gyroctl.laws.design import ControllerDesign
 from gyroctl.linear import (
     GridSettings,
     LoopAnalysis,
     PlantAnalysis,
-    analyse_loop,
-    analyse_plant,
+    analyze_loop,
+    analyze_plant,
     linear_loop,
 )
 from gyroctl.output import write_csv
+from gyroctl.spec import PAPER_KINDS
 from gyroctl.uncertainty import RELATIVE_ENTRIES, UncertainBox, UncertaintyResult
 from gyroctl.uncertainty import evaluate_uncertainty as _evaluate
 
@@ -52,8 +53,8 @@ class AnalysisSettings:
     Attributes
     ----------
     design : ControllerDesign
-        The ``[controller]`` gains and the nominal model (its ``kind`` is replaced by
-        each of the three).
+        The ``[controller]`` gains, applied to each of the three kinds, with the
+        configured gyroscope as its nominal model.
     boundary_layer : float
         ``phi`` of the linearised switching term [surface units].
     grid : GridSettings
@@ -67,7 +68,7 @@ class AnalysisSettings:
     """
 
     design: ControllerDesign
-    boundary_layer: float
+    boundary_layer: float | None
     grid: GridSettings
     omega_z_sweep: np.ndarray
     box: UncertainBox
@@ -95,7 +96,8 @@ class AnalysisSettings:
         """
         from gyroctl.scenario import Scenario
 
-        design = Scenario.from_config(config).design  # validates [controller] et al.
+        scenario = Scenario.from_config(config)  # validates [controller] et al.
+        design = scenario.design.replace(model=scenario.plant)
         an = config.table("analysis")
         unc = config.table("uncertainty")
         try:
@@ -178,11 +180,11 @@ def analyze(config: Config | None = None) -> Analysis:
     start = time.perf_counter()
     config = config or load_config()
     st = AnalysisSettings.from_config(config)
-    plant = analyse_plant(st.design.model, grid=st.grid, omega_z_sweep=st.omega_z_sweep)
+    plant = analyze_plant(st.design.model, grid=st.grid, omega_z_sweep=st.omega_z_sweep)
     loops = {}
-    for kind in KINDS:
-        loop = linear_loop(st.design.replace(kind=kind), boundary_layer=st.boundary_layer)
-        loops[kind] = analyse_loop(loop, grid=st.grid)
+    for kind in PAPER_KINDS:
+        loop = linear_loop(st.design.for_kind(kind), boundary_layer=st.boundary_layer)
+        loops[kind] = analyze_loop(loop, grid=st.grid)
     unc = _evaluate(st.design, st.box, samples=st.samples, seed=st.seed,
                     boundary_layer=st.boundary_layer, grid=st.grid,
                     points_per_decade=st.points_per_decade)

@@ -18,15 +18,16 @@ import numpy as np
 
 from gyroctl.config import Config, load_config
 from gyroctl.jsonio import write_json
-from gyroctl.laws.design import KINDS
+from gyroctl.laws.paper import fuzzy_reach
 from gyroctl.scenario import Scenario
 from gyroctl.simulation import ClosedLoopResponse
+from gyroctl.spec import PAPER_KINDS
 
 __all__ = ["ADJUSTMENTS", "CLAIMS", "Reproduction", "reproduce", "write_reproduction"]
 
 ADJUSTMENTS = {
-    "nbpidgsmc": {"rbf_linear": True, "rbf_learning_rate": 2000.0},
-    "nbpidgsmfc": {"rbf_linear": True, "rbf_learning_rate": 2000.0,
+    "nbpidgsmc": {"rbf_linear": True, "F": 2000.0},
+    "nbpidgsmfc": {"rbf_linear": True, "F": 2000.0,
                    "fuzzy_centres": (-1.0, 0.0, 1.0), "fuzzy_width": 0.5,
                    "theta0": (-200.0, 0.0, 200.0)},
 }
@@ -36,7 +37,7 @@ ADJUSTMENTS = {
   ``Gamma(X) = -M q' - K q`` is linear in the state, so the network can then represent
   it exactly (approximation error ``eps = 0``); the 81 Gaussians alone cannot on the
   range of the reference.
-* ``rbf_learning_rate = 2000`` (paper: 50): with ``F = 50`` the weights learn only
+* ``F = 2000`` (paper: 50): with ``F = 50`` the weights learn only
   while ``|S|`` is large; once the loop slides, ``S ~ 0`` and ``W_hat' = F phi S`` stops.
 * fuzzy memberships at ``-1, 0, 1`` with width 0.5 (paper: ``-10, 0, 10``, width 5):
   the surface under the fuzzy term stays within a few units, where the paper's
@@ -65,7 +66,8 @@ CLAIMS = (
      "NBPIDGSMFC rms(Gamma - Gamma_hat) after the transient <= 10 % of rms(Gamma)"),
     ("theta", "Fig. 11: the fuzzy parameters theta_hat converge to constants",
      "fig11_theta.png",
-     "NBPIDGSMFC theta_hat changes by <= 1 % of rho over the last quarter of the run"),
+     "NBPIDGSMFC theta_hat changes by <= 1 % of the fuzzy term's initial reach "
+     "(max |theta0| for the normalised basis) over the last quarter of the run"),
 )
 """The paper's claims checked by the report."""
 
@@ -133,8 +135,8 @@ def _judge(key: str, fc: ClosedLoopResponse, fixed: ClosedLoopResponse, scenario
         holds = rel is not None and all(r <= 0.10 for r in rel)
         return holds, {"dynamics_estimate_rms_error": err, "relative": rel}
     drift = m["theta_drift"]
-    rho = scenario.design.switching_gain
-    holds = drift is not None and all(d <= 0.01 * rho for d in drift)
+    reach = fuzzy_reach(scenario.design)
+    holds = drift is not None and all(d <= 0.01 * reach for d in drift)
     return holds, {"theta_drift": drift}
 
 
@@ -155,9 +157,9 @@ def reproduce(config: Config | None = None, *, scenario: Scenario | None = None)
     """
     scenario = scenario or Scenario.from_config(config or load_config())
     start = time.perf_counter()
-    runs = {kind: scenario.simulate(scenario.design.replace(kind=kind)) for kind in KINDS}
+    runs = {kind: scenario.simulate(scenario.design.for_kind(kind)) for kind in PAPER_KINDS}
     adjusted = {
-        kind: scenario.simulate(scenario.design.replace(kind=kind, **changes))
+        kind: scenario.simulate(scenario.design.for_kind(kind).replace(**changes))
         for kind, changes in ADJUSTMENTS.items()
     }
     seconds = time.perf_counter() - start
@@ -225,7 +227,7 @@ def report_markdown(rep: Reproduction) -> str:
 
     plant = ("the gyroscope of Sec. IV" if sc.plant == PAPER_DIMENSIONLESS
              else "the configured gyroscope")
-    start = ("zero initial state" if not any(sc.x0)
+    start = ("zero initial state" if not any(sc.settings.x0)
              else f"initial state {list(sc.x0)}")
     diverged = [f"- {kind.upper()}{' (adjusted)' if adj else ''}: {resp.message}"
                 for adj, runs in ((False, rep.runs), (True, rep.adjusted))
@@ -239,10 +241,10 @@ def report_markdown(rep: Reproduction) -> str:
         f"reference x_d = {sc.reference.amplitude[0]:g} sin({sc.reference.frequency[0]:g} t), "
         f"y_d = {sc.reference.amplitude[1]:g} sin({sc.reference.frequency[1]:g} t), {start}, "
         "gains c1 = "
-        f"{sc.design.backstepping_gain:g}, lambda1 = {sc.design.proportional_gain:g}, "
-        f"lambda2 = {sc.design.integral_gain:g}, k = {sc.design.global_decay_rate:g}, "
-        f"rho = {sc.design.switching_gain:g}, F = {sc.design.rbf_learning_rate:g}, "
-        f"gamma = {sc.design.fuzzy_learning_rate:g}.",
+        f"{sc.design.c1:g}, lambda1 = {sc.design.lambda1:g}, "
+        f"lambda2 = {sc.design.lambda2:g}, k = {sc.design.k:g}, "
+        f"rho = {sc.design.rho:g}, F = {sc.design.F:g}, "
+        f"gamma = {sc.design.gamma:g}.",
         "",
         f"Simulation: fixed-step {st.method.upper()}, step h = {st.step:g}, horizon "
         f"{st.t_final:g}, engine {st.engine}. Disturbance: {d.kind}"
@@ -336,7 +338,7 @@ def write_reproduction(rep: Reproduction, folder: Path) -> list[Path]:
                                 f"h = {fc.settings.step:g})"),
                 folder / "fig07_control_nbpidgsmfc.png"),
         pl.save(pl.plot_control(n, title="Fig. 8: control inputs, NBPIDGSMC, fixed gain rho = "
-                                f"{design.switching_gain:g} ({n.settings.method.upper()}, "
+                                f"{design.rho:g} ({n.settings.method.upper()}, "
                                 f"h = {n.settings.step:g})"),
                 folder / "fig08_control_nbpidgsmc.png"),
         pl.save(pl.plot_surfaces(list(runs.values())), folder / "fig09_surfaces.png"),

@@ -1,0 +1,334 @@
+"""Every tunable of gyroctl, declared once: name, default, unit, check, doc, users.
+
+The tables are those of the config file, in the order ``gyroctl config`` prints them.
+The selectors say which keys each variant uses: the controller kinds
+(``controller.kind``) and the disturbance kinds (``disturbance.kind``). A key that a
+selector's variants list applies only where an active variant uses it; giving it
+otherwise is an error (no silent keys).
+
+Adding a controller kind: declare its new keys in the ``controller`` table (or a
+table of its own), add a :class:`~gyroctl.spec.core.Variant` to
+:data:`CONTROLLER_KINDS` listing every key it uses, and write its law module (see
+:mod:`gyroctl.laws.registry`). Nothing else changes.
+"""
+
+from __future__ import annotations
+
+from gyroctl.parameters import (
+    DIMENSIONLESS_FIELDS,
+    PAPER_DIMENSIONLESS,
+    PAPER_PARAMETERS,
+    PHYSICAL_FIELDS,
+)
+from gyroctl.spec.core import (
+    Param,
+    Selector,
+    Spec,
+    Table,
+    Variant,
+    at_least,
+    between,
+    non_negative,
+    positive,
+)
+
+__all__ = ["CONTROLLER_KINDS", "DISTURBANCE_KINDS", "MAP_GAINS", "PAPER_KINDS", "SPEC"]
+
+_PHYSICAL = {
+    "mass": ("proof mass m", "kg", "m"),
+    "k_xx": ("spring constant of the x axis", "N/m", "k_{xx}"),
+    "k_yy": ("spring constant of the y axis", "N/m", "k_{yy}"),
+    "k_xy": ("coupling stiffness between the axes", "N/m", "k_{xy}"),
+    "d_xx": ("damping constant of the x axis", "N s/m", "d_{xx}"),
+    "d_yy": ("damping constant of the y axis", "N s/m", "d_{yy}"),
+    "d_xy": ("coupling damping between the axes", "N s/m", "d_{xy}"),
+    "omega_z": ("angular rate about z, Omega_z", "rad/s", r"\Omega_z"),
+    "q0": ("reference length q0 (the unit of dimensionless position)", "m", "q_0"),
+    "omega0": ("reference frequency omega0 (dimensionless time t* = omega0 t)", "rad/s",
+               r"\omega_0"),
+}
+_DIMENSIONLESS = {
+    "omega_x_sq": ("omega_x^2 = k_xx / (m omega0^2)", r"\omega_x^2"),
+    "omega_y_sq": ("omega_y^2 = k_yy / (m omega0^2)", r"\omega_y^2"),
+    "omega_xy": ("omega_xy = k_xy / (m omega0^2)", r"\omega_{xy}"),
+    "d_xx": ("d_xx / (m omega0)", r"d_{xx}^*"),
+    "d_yy": ("d_yy / (m omega0)", r"d_{yy}^*"),
+    "d_xy": ("d_xy / (m omega0)", r"d_{xy}^*"),
+    "omega_z": ("Omega_z / omega0", r"\Omega_z^*"),
+}
+
+MAP_GAINS = ("c1", "lambda1", "lambda2", "rho")
+"""Gains a gain map can vary: those the surface and linearised-loop checks depend on."""
+
+_relative = between(0.0, 1.0, upper_open=True)
+
+
+def _controller_kinds() -> tuple[str, ...]:
+    return SPEC.selectors["controller.kind"].names
+
+
+def _disturbance_kinds() -> tuple[str, ...]:
+    return SPEC.selectors["disturbance.kind"].names
+
+
+TABLES = (
+    Table(
+        "gyroscope",
+        "Physical gyroscope parameters in SI units; default: Chu, Fei and Hou (2019), "
+        "Sec. IV, with omega0 = 1000 rad/s (the paper prints Hz; only rad/s gives its "
+        "dimensionless values).",
+        tuple(Param(name, getattr(PAPER_PARAMETERS, name), "float", doc, unit, symbol=sym)
+              for name in PHYSICAL_FIELDS for doc, unit, sym in [_PHYSICAL[name]]),
+    ),
+    Table(
+        "gyroscope.dimensionless",
+        "Alternative to [gyroscope]: the dimensionless parameters of Eq. (2)-(4). With "
+        "this table the physical scales are unknown, and SI outputs are null.",
+        tuple(Param(name, getattr(PAPER_DIMENSIONLESS, name), "float", doc, symbol=sym)
+              for name in DIMENSIONLESS_FIELDS for doc, sym in [_DIMENSIONLESS[name]]),
+        alternative_to="gyroscope",
+    ),
+    Table(
+        "controller",
+        "The controller and its gains; keys are the paper's symbols (Sec. III-IV), "
+        "defaults the paper's values where it gives them (see the docs page 'Theory and "
+        "departures from the paper' for the others). A key the kind does not use is an "
+        "error.",
+        (
+            Param("kind", "nbpidgsmfc", "str", "controller kind", "",
+                  choices=_controller_kinds),
+            Param("c1", 10.0, "float", "backstepping gain c1 of Eq. (11) (paper: c(0) = 10)",
+                  "1/time unit", symbol="c_1"),
+            Param("lambda1", 100.0, "float", "proportional gain lambda1 of the surface (17)",
+                  "1/time unit", symbol=r"\lambda_1"),
+            Param("lambda2", 10.0, "float", "integral gain lambda2 of the surface (17)",
+                  "1/time unit^2", symbol=r"\lambda_2"),
+            Param("k", 100.0, "float", "decay rate k of the global term f = f0 exp(-k t)",
+                  "1/time unit", check=non_negative, symbol="k"),
+            Param("rho", 100.0, "float", "switching gain rho of rho S / max(|S|, phi)",
+                  "force units", check=non_negative, symbol=r"\rho"),
+            Param("delta", 0.1, "float", "regularisation delta of S e1'e2 / (|S|^2 + "
+                  "delta^2) (the paper's term is singular at S = 0)", "surface units",
+                  check=positive, symbol=r"\delta"),
+            Param("boundary_layer", 0.0, "float", "boundary layer phi of rho S / max(|S|, "
+                  "phi); 0 is the paper's hard switching", "surface units",
+                  check=non_negative, symbol=r"\phi"),
+            Param("F", 50.0, "float", "learning rate F of the RBF weights, Eq. (34)",
+                  check=non_negative, symbol="F"),
+            Param("rbf_input", "state", "str", "RBF input: the state [q, q'] (Gamma(X) is a "
+                  "function of it) or the paper's literal error [e, e']", "",
+                  choices=("state", "error"), symbol="z"),
+            Param("rbf_grid", 3, "int", "Gaussian nodes per input dimension (rbf_grid^4 "
+                  "nodes on a grid over [-1, 1]^4, scaled)", "", check=between(1, 9),
+                  symbol="L^{1/4}"),
+            Param("rbf_width", 1.0, "float", "width sigma of the Gaussians, scaled units",
+                  check=positive, symbol=r"\sigma_i"),
+            Param("rbf_scale", (1.5, 1.5, 7.0, 7.0), "vector", "scales of the RBF input "
+                  "(ranges of q and q' on the paper's reference)", check=positive,
+                  length=4),
+            Param("rbf_linear", False, "bool", "append the scaled input as four linear "
+                  "features (Gamma(X) is linear in X)", ""),
+            Param("gamma", 10.0, "float", "learning rate gamma of the fuzzy parameters, "
+                  "Eq. (46)", check=non_negative, symbol=r"\gamma"),
+            Param("fuzzy_centres", (-10.0, 0.0, 10.0), "vector", "centres of the "
+                  "memberships NM, ZO, PM (paper Sec. IV)", "surface units", length=3),
+            Param("fuzzy_width", 5.0, "float", "width of the memberships exp(-((S - c) / "
+                  "width)^2) (paper Sec. IV)", "surface units", check=positive),
+            Param("fuzzy_normalised", True, "bool", "normalise the fuzzy basis "
+                  "(centre-average defuzzifier)", ""),
+            Param("theta0", (-100.0, 0.0, 100.0), "vector", "initial fuzzy parameters "
+                  "theta_hat(0) (NM, ZO, PM) on each axis", "force units", length=3,
+                  symbol=r"\hat\theta(0)"),
+        ),
+    ),
+    Table(
+        "reference",
+        "Reference trajectory qd_i = amplitude_i sin(frequency_i t) (paper Sec. IV).",
+        (
+            Param("amplitude", (1.0, 1.0), "vector", "amplitude per axis [x, y]", length=2,
+                  symbol="A_i"),
+            Param("frequency", (6.17, 5.11), "vector", "angular frequency per axis [x, y]",
+                  "rad per time unit", length=2, symbol=r"\omega_i"),
+        ),
+    ),
+    Table(
+        "disturbance",
+        "Disturbance force, sampled every sample_time and held. The paper uses 10 randn "
+        "per axis and gives no sample time. A key the kind does not use is an error.",
+        (
+            Param("kind", "gaussian", "str", "kind of disturbance", "",
+                  choices=_disturbance_kinds),
+            Param("value", (0.0, 0.0), "vector", "constant: force per axis", "force units",
+                  length=2),
+            Param("amplitude", (0.0, 0.0), "vector", "sinusoid: amplitude per axis",
+                  "force units", length=2),
+            Param("frequency", (0.0, 0.0), "vector", "sinusoid: angular frequency per axis",
+                  "rad per time unit", length=2),
+            Param("phase", (0.0, 0.0), "vector", "sinusoid: phase per axis", "rad",
+                  length=2),
+            Param("std", (10.0, 10.0), "vector", "gaussian: standard deviation per axis",
+                  "force units", check=non_negative, length=2),
+            Param("sample_time", 1e-3, "float", "hold time of each sample, a multiple of "
+                  "simulation.step", "time units", check=positive),
+            Param("seed", 0, "int", "gaussian: seed (run i of a batch draws from "
+                  "SeedSequence(seed).spawn(N)[i])", "", check=non_negative),
+        ),
+    ),
+    Table(
+        "simulation",
+        "Fixed-step simulation. The chattering of the hard switching law depends on the "
+        "step: reports state it.",
+        (
+            Param("t_final", 20.0, "float", "horizon (the paper gives none)", "time units",
+                  check=positive),
+            Param("step", 1e-3, "float", "fixed step", "time units", check=positive),
+            Param("method", "rk4", "str", "fixed-step method", "", choices=("rk4", "euler")),
+            Param("engine", "fast", "str", "compiled engine or python-control's "
+                  "interconnection", "", choices=("fast", "python-control")),
+            Param("x0", (0.0, 0.0, 0.0, 0.0), "vector", "initial plant state [q0, q1, dq0, "
+                  "dq1] (paper: zero)", length=4, symbol="X(0)"),
+            Param("state_bound", 1e3, "float", "a run whose |q| or |dq| exceeds this has "
+                  "diverged", check=positive),
+            Param("transient", 1.0, "float", "metrics of the steady state start here",
+                  "time units", check=non_negative),
+        ),
+    ),
+    Table(
+        "analysis",
+        "Frequency analysis of the plant and of the linearised loops (gyroctl analyze). "
+        "Frequencies in rad per time unit; the grid is refined around every lightly "
+        "damped pole (the plant's modes have Q ~ 2000).",
+        (
+            Param("boundary_layer", 1.0, "float", "phi of the linearised switching term "
+                  "rho S / phi (simulation uses [controller] boundary_layer)",
+                  "surface units", check=positive),
+            Param("omega_min", 1e-2, "float", "lowest frequency of the grid",
+                  "rad per time unit", check=positive),
+            Param("omega_max", 1e4, "float", "highest frequency of the grid",
+                  "rad per time unit", check=positive),
+            Param("points_per_decade", 50, "int", "points per decade of the log grid", "",
+                  check=at_least(2)),
+            Param("resonance_points", 201, "int", "points across each lightly damped "
+                  "pole's peak (within resonance_span damping widths)", "",
+                  check=at_least(3)),
+            Param("resonance_span", 20.0, "float", "half-width of the dense grid around a "
+                  "pole, in damping widths zeta wn", check=positive),
+            Param("damping_threshold", 0.1, "float", "poles with a damping ratio below "
+                  "this get a dense grid", check=positive),
+            Param("omega_z_sweep", (0.0, 1.0, 21.0), "vector", "pole migration: [min, max, "
+                  "count] of the dimensionless rate omega_z (count an integer >= 2)",
+                  length=3),
+        ),
+    ),
+    Table(
+        "uncertainty",
+        "Uncertain plant for gyroctl analyze: a box around the gyroscope, sampled at "
+        "seeded random points and at its vertices; the controllers keep the nominal "
+        "model. Relative half-widths r give each entry the range [p (1 - r), p (1 + r)].",
+        (
+            Param("k_xx", 0.05, "float", "relative half-width of the stiffness entry "
+                  "omega_x^2 (k_xx)", check=_relative),
+            Param("k_yy", 0.05, "float", "relative half-width of omega_y^2 (k_yy)",
+                  check=_relative),
+            Param("k_xy", 0.05, "float", "relative half-width of the coupling stiffness "
+                  "omega_xy (k_xy)", check=_relative),
+            Param("d_xx", 0.2, "float", "relative half-width of the damping d_xx",
+                  check=_relative),
+            Param("d_yy", 0.2, "float", "relative half-width of the damping d_yy",
+                  check=_relative),
+            Param("d_xy", 0.2, "float", "relative half-width of the coupling damping d_xy",
+                  check=_relative),
+            Param("omega_z", (0.05, 0.15), "vector", "absolute range [min, max] of the "
+                  "dimensionless rate omega_z (paper: 0.1)", length=2),
+            Param("samples", 200, "int", "number of seeded uniform random points (the 2^m "
+                  "vertices come on top)", "", check=between(0, 100_000)),
+            Param("seed", 0, "int", "seed of the random points (numpy SeedSequence)", "",
+                  check=non_negative),
+            Param("points_per_decade", 8, "int", "log grid density of each sample's disk "
+                  "margin (refined around its minimum and the closed loop's lightly damped "
+                  "poles)", "", check=at_least(2)),
+        ),
+    ),
+    Table(
+        "lmi",
+        "Gain feasibility checks (gyroctl check-gains), each a small cvxpy problem with a "
+        "verified certificate (Clarabel, SCS as fallback).",
+        (
+            Param("decay_rate", 0.05, "float", "required decay rate of the surface "
+                  "dynamics; below the paper's slow surface pole (-0.091), and exp(-0.05 t) "
+                  "still falls to 1/e within the 20-unit horizon", "1/time unit",
+                  check=non_negative),
+            Param("disturbance_bound", (-1.0, -1.0), "vector", "bound of |d_i| per axis; "
+                  "negative: from [disturbance] (3 x std for gaussian, a 3-sigma bound; "
+                  "exact otherwise)", "force units", length=2),
+            Param("approximation_bound", 0.0, "float", "eps_b, bound of the RBF "
+                  "approximation error (the paper: 'arbitrarily small')", "force units",
+                  check=non_negative, symbol=r"\varepsilon_b"),
+            Param("fuzzy_bound", 0.0, "float", "sigma_b, bound of the fuzzy approximation "
+                  "error (at least the fuzzy term's reach is used: see the docs)",
+                  "force units", check=non_negative, symbol=r"\sigma_b"),
+        ),
+    ),
+    Table(
+        "lmi.map",
+        "Gain map (gyroctl gain-map): the checks over a grid of two [controller] gains.",
+        (
+            Param("x_gain", "lambda1", "str", "first gain ([controller] key)", "",
+                  choices=MAP_GAINS),
+            Param("x_range", (20.0, 300.0), "vector", "[min, max] of the first gain",
+                  length=2),
+            Param("y_gain", "lambda2", "str", "second gain ([controller] key)", "",
+                  choices=MAP_GAINS),
+            Param("y_range", (1.0, 60.0), "vector", "[min, max] of the second gain",
+                  length=2),
+            Param("resolution", (11.0, 11.0), "vector", "grid points along x and y "
+                  "(integers >= 2)", "", length=2,
+                  check=lambda v: None if 2 <= v <= 201 and v == int(v) else
+                  "be integers between 2 and 201"),
+        ),
+    ),
+)
+
+_SURFACE = ("controller.c1", "controller.lambda1", "controller.lambda2", "controller.k",
+            "controller.delta")
+_FIXED_SWITCHING = ("controller.rho", "controller.boundary_layer", "analysis.boundary_layer")
+_RBF = ("controller.F", "controller.rbf_input", "controller.rbf_grid", "controller.rbf_width",
+        "controller.rbf_scale", "controller.rbf_linear", "lmi.approximation_bound")
+_FUZZY = ("controller.gamma", "controller.fuzzy_centres", "controller.fuzzy_width",
+          "controller.fuzzy_normalised", "controller.theta0", "lmi.fuzzy_bound")
+
+CONTROLLER_KINDS = (
+    Variant("bpidgsmc", "BPIDGSMC", "backstepping PID global sliding mode control with "
+            "the nominal model for Gamma(X) and fixed switching (Sec. III-A)",
+            _SURFACE + _FIXED_SWITCHING, runtime="gyroctl.laws.bpidgsmc:KIND"),
+    Variant("nbpidgsmc", "NBPIDGSMC", "with an RBF neural estimate of Gamma(X) and fixed "
+            "switching (Sec. III-B)", _SURFACE + _FIXED_SWITCHING + _RBF,
+            runtime="gyroctl.laws.nbpidgsmc:KIND"),
+    Variant("nbpidgsmfc", "NBPIDGSMFC", "with the RBF estimate and an adaptive fuzzy "
+            "switching term (Sec. III-C)", _SURFACE + _RBF + _FUZZY,
+            runtime="gyroctl.laws.nbpidgsmfc:KIND"),
+)
+"""The built-in controller kinds and the keys each one uses."""
+
+PAPER_KINDS = ("bpidgsmc", "nbpidgsmc", "nbpidgsmfc")
+"""The paper's three controllers, the kinds of ``gyroctl reproduce`` and ``analyze``."""
+
+DISTURBANCE_KINDS = (
+    Variant("none", "none", "no disturbance"),
+    Variant("constant", "constant", "a constant force per axis", ("disturbance.value",)),
+    Variant("sinusoid", "sinusoid", "amplitude sin(frequency t + phase) per axis, sampled "
+            "and held", ("disturbance.amplitude", "disturbance.frequency",
+                         "disturbance.phase", "disturbance.sample_time")),
+    Variant("gaussian", "gaussian", "std randn per axis, sampled and held (the paper's "
+            "10 randn)", ("disturbance.std", "disturbance.sample_time", "disturbance.seed")),
+)
+"""The disturbance kinds and the keys each one uses."""
+
+SPEC = Spec(
+    TABLES,
+    (
+        Selector("controller.kind", {v.name: v for v in CONTROLLER_KINDS}),
+        Selector("disturbance.kind", {v.name: v for v in DISTURBANCE_KINDS}),
+    ),
+)
+"""The one spec of gyroctl: every table, every key, every selector."""
