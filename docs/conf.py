@@ -39,6 +39,9 @@ nb_execution_timeout = 600
 nb_execution_show_tb = True
 nb_merge_streams = True
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence"]
+# Markdown that a cell displays (the generated nomenclature tables) is MyST, with
+# tables and math.
+nb_render_markdown_format = "myst"
 
 numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False

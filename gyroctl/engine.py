@@ -233,8 +233,8 @@ def run_loop(
     """
     # The compiled law trusts the lengths of p and xc: check them before it runs.
     xc0 = (controller.initial_state if initial_controller_state is None
-           else controller.check_state(initial_controller_state))
-    p = controller.parameters if parameters is None else controller.check_parameters(parameters)
+           else controller.check(initial_controller_state, "initial_controller_state"))
+    p = controller.parameters if parameters is None else controller.check(parameters, "parameters")
     dist = np.ascontiguousarray(disturbance, dtype=float)
     needed = -(-n_steps // steps_per_sample)
     if dist.shape[0] < needed or dist.shape[1:] != (2,):

@@ -23,6 +23,7 @@ of the two modes, named ``drive`` (the mode whose shape is dominated by x) and
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import control
@@ -236,8 +237,12 @@ class Mode:
 
 
 @dataclass(frozen=True)
-class ModalAnalysis:
+class ModalAnalysis(Mapping):
     """The two modes of the gyroscope and their split.
+
+    A read-only mapping from the mode name (``"drive"``, ``"sense"``) to its
+    :class:`Mode`: ``modes["drive"]``, ``list(modes)``, ``modes.items()`` work as on a
+    dict.
 
     Attributes
     ----------
@@ -263,6 +268,12 @@ class ModalAnalysis:
             if mode.name == name:
                 return mode
         raise KeyError(name)
+
+    def __iter__(self):
+        return iter(mode.name for mode in self.modes)
+
+    def __len__(self) -> int:
+        return len(self.modes)
 
     def as_dict(self) -> dict:
         """JSON-ready dict."""

@@ -75,7 +75,7 @@ class _Packer:
         if self.design is None:
             if "parameters" not in params:
                 return self._p
-            return self.controller.check_parameters(params["parameters"])
+            return self.controller.check(params["parameters"], "parameters")
         keys = self.design.implementation.keys
         values = tuple((name, params[name]) for name in keys if name in params)
         key = tuple((n, tuple(v) if isinstance(v, list | tuple | np.ndarray) else v)

@@ -120,13 +120,15 @@ class Controller:
             return registry.get(self.design.kind).state_layout(self.design)
         return Layout((("xc", self.n_states),))
 
-    def check_parameters(self, parameters) -> np.ndarray:
-        """``parameters`` as a vector of the length this controller's law reads.
+    def check(self, vector, what: str) -> np.ndarray:
+        """A replacement vector, as a contiguous float array of the length the law uses.
 
         Parameters
         ----------
-        parameters : array_like
-            A replacement for :attr:`parameters`.
+        vector : array_like
+            A replacement for :attr:`parameters` or :attr:`initial_state`.
+        what : {"parameters", "initial_controller_state"}
+            Which one (and its name in the error message).
 
         Returns
         -------
@@ -135,28 +137,10 @@ class Controller:
         Raises
         ------
         ParameterError
-            On a length mismatch.
+            On a length mismatch: the compiled law would read or write past the end.
         """
-        return Layout((("p", self.parameters.size),)).check(parameters, "parameters")
-
-    def check_state(self, state) -> np.ndarray:
-        """``state`` as a controller state of the length this law reads and writes.
-
-        Parameters
-        ----------
-        state : array_like
-            A replacement for :attr:`initial_state`.
-
-        Returns
-        -------
-        numpy.ndarray
-
-        Raises
-        ------
-        ParameterError
-            On a length mismatch.
-        """
-        return Layout((("xc", self.n_states),)).check(state, "initial_controller_state")
+        size = self.parameters.size if what == "parameters" else self.n_states
+        return Layout(((what, size),)).check(vector, what)
 
     def replace(self, **changes) -> Controller:
         """A copy with some fields changed."""
@@ -321,7 +305,7 @@ class ControllerDesign:
         """
         values = {n: getattr(self, n) for n in self.spec_fields}
         values["kind"] = registry.get(kind).name
-        return type(self)._carrying(values, self._all_set(), self.model)
+        return type(self)._carrying(values, self._all_set() | {"kind"}, self.model)
 
     def _all_set(self) -> frozenset:
         """Every key set, including those carried for other kinds."""

@@ -6,7 +6,7 @@ dataclasses (:func:`~gyroctl.spec.core.record`) and the nomenclature page of the
 docs. A test holds each of them to the spec.
 """
 
-from gyroctl.spec.core import Param, Selector, Spec, Table, Variant, record
+from gyroctl.spec.core import Param, Selector, Spec, Table, Variant, markdown_reference, record
 from gyroctl.spec.declarations import (
     CONTROLLER_KINDS,
     DISTURBANCE_KINDS,
@@ -27,6 +27,7 @@ __all__ = [
     "Table",
     "Variant",
     "controller_kinds",
+    "markdown_reference",
     "record",
 ]
 

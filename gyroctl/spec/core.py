@@ -19,6 +19,7 @@ import dataclasses
 import functools
 import importlib
 import inspect
+import json
 import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
@@ -546,6 +547,8 @@ def record(spec: Spec, table: str, *, fields: Iterable[str] | None = None,
                 raise ParameterError(unknown[0], changes[unknown[0]],
                                      f"be a {type(self).__name__} field")
             keep = {n: getattr(self, n) for n in self._given}
+            if selector is not None:  # the variant is always kept, set or not
+                keep[selector] = getattr(self, selector)
             extras = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
                       if f.name not in names}
             return type(self)(**{**extras, **keep, **changes})
@@ -575,3 +578,42 @@ def record(spec: Spec, table: str, *, fields: Iterable[str] | None = None,
         return cls
 
     return wrap
+
+
+def markdown_reference(spec: Spec) -> str:
+    """The nomenclature of every tunable as Markdown tables, one per config table.
+
+    Each row gives the key (the config key, the Python keyword and the JSON key), the
+    paper's symbol, the default, the unit, the description and, for a key that
+    depends on a selector, the variants that use it.
+
+    Parameters
+    ----------
+    spec : Spec
+        The specs.
+
+    Returns
+    -------
+    str
+        Markdown (MyST): a heading and a table per config table.
+    """
+    out = []
+    for table in spec.tables.values():
+        out += [f"### `[{table.name}]`", "", table.doc, "",
+                "| key | paper | default | unit | meaning | used by |",
+                "| --- | --- | --- | --- | --- | --- |"]
+        for p in table.params:
+            dotted = f"{table.name}.{p.name}"
+            users = next((s.users(dotted) for s in spec.selectors.values()
+                          if s.users(dotted)), None)
+            symbol = f"${p.symbol}$" if p.symbol else ""
+            default = json.dumps(p.to_config(p.default)) if not callable(p.choices) \
+                else json.dumps(p.default)
+            allowed = p.allowed
+            meaning = p.doc + ("; one of " + ", ".join(f"`{c}`" for c in allowed)
+                               if allowed else "")
+            cells = [f"`{p.name}`", symbol, f"`{default}`", p.unit, meaning,
+                     ", ".join(users) if users else "all"]
+            out.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+        out.append("")
+    return "\n".join(out)
