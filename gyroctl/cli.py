@@ -283,18 +283,17 @@ def _cmd_check_gains(args) -> int:
 
     config = load_config(args.config)
     report = run_checks(config)
-    statuses = [c.status for c in report.checks]
     if args.json:
         print(dumps(report.as_dict()))
     else:
-        print(f"{'check':<18} {'status':<13} {'value':>12}  solver    detail")
+        print(f"{'check':<18} {'status':<15} {'value':>12}  solver    detail")
         for c in report.checks:
             value = "-" if c.value is None else f"{c.value:.6g}"
-            print(f"{c.name:<18} {c.status:<13} {value:>12}  {c.solver or '-':<9} "
+            print(f"{c.name:<18} {c.status:<15} {value:>12}  {c.solver or '-':<9} "
                   f"{c.message}")
-        print(f"all feasible: {'yes' if report.feasible else 'no'} "
-              f"({report.seconds:.2f} s)")
-    if "solver_error" in statuses:
+        print(f"verdict: {report.verdict} (not_applicable checks left out; "
+              f"{report.seconds:.2f} s)")
+    if report.verdict == "solver_error":
         return ExitCode.NUMERICAL_FAILURE
     return ExitCode.OK if report.feasible else ExitCode.NEGATIVE
 
@@ -303,40 +302,30 @@ def _cmd_gain_map(args) -> int:
     import numpy as np
 
     from gyroctl import plotting
-    from gyroctl.gains import gain_map, gain_settings
-    from gyroctl.output import output_folder, write_run_record
+    from gyroctl.errors import ParameterError
+    from gyroctl.gains import CheckContext, gain_map
+    from gyroctl.output import output_folder, write_run_record, write_table
     from gyroctl.scenario import Scenario
-    from gyroctl.studies.analysis import AnalysisSettings
 
     config = load_config(args.config)
     scenario = Scenario.from_config(config)
-    analysis = AnalysisSettings.from_config(config)
-    settings = gain_settings(config, scenario)
+    context = CheckContext.from_config(config)
     m = config.table("lmi.map")
     nx, ny = (int(v) for v in m["resolution"])
-    from gyroctl.errors import ParameterError
-
     try:
         gmap = gain_map(scenario.design, m["x_gain"], np.linspace(*m["x_range"], nx),
-                        m["y_gain"], np.linspace(*m["y_range"], ny),
-                        decay_rate=settings.decay_rate, plant=scenario.plant,
-                        boundary_layer=analysis.boundary_layer)
+                        m["y_gain"], np.linspace(*m["y_range"], ny), context=context)
     except ParameterError as exc:
         raise config.error("lmi.map", exc) from None
     with output_folder(args.out, force=args.force) as tmp:
-        with (tmp / "gain_map.csv").open("w", encoding="utf-8") as fh:
-            fh.write(f"{m['x_gain']},{m['y_gain']},status,surface_decay_rate,hinf_bound\n")
-            for x, y, status, rate, bound in gmap.rows():
-                cells = [repr(float(x)), repr(float(y)), status,
-                         "" if not np.isfinite(rate) else repr(float(rate)),
-                         "" if not np.isfinite(bound) else repr(float(bound))]
-                fh.write(",".join(cells) + "\n")
-        plotting.save(plotting.plot_gain_map(gmap, decay_rate=settings.decay_rate),
+        write_table(tmp / "gain_map.csv", gmap.header(), gmap.rows())
+        plotting.save(plotting.plot_gain_map(gmap, decay_rate=context.settings.decay_rate),
                       tmp / "gain_map.png")
-        write_run_record(tmp, config, "gain-map", map_wall_seconds=gmap.seconds)
+        write_run_record(tmp, config, "gain-map", checks=list(gmap.checks),
+                         map_wall_seconds=gmap.seconds)
     feasible = int(np.sum(gmap.status == "feasible"))
-    print(f"gain map {m['x_gain']} x {m['y_gain']}: {feasible} of {gmap.status.size} "
-          f"points feasible ({gmap.seconds:.1f} s); wrote {args.out}")
+    print(f"gain map {m['x_gain']} x {m['y_gain']} ({', '.join(gmap.checks)}): {feasible} "
+          f"of {gmap.status.size} points feasible ({gmap.seconds:.1f} s); wrote {args.out}")
     return ExitCode.OK
 
 

@@ -1,53 +1,72 @@
-"""Gain feasibility: the four checks of ``gyroctl check-gains``, each a small cvxpy
-problem whose certificate is verified (:mod:`gyroctl.lmi`).
+"""Gain feasibility: the checks of ``gyroctl check-gains``, each with a verified
+certificate or a closed form, and the gain map over two gains.
+
+Which checks apply depends on the kind (:func:`check_names`); a check either gives a
+verdict (``feasible``, ``infeasible``, ``unverified``, ``solver_error``) or says it is
+``not_applicable`` with the reason, and is then left out of the verdict:
 
 * ``surface_decay``: the reduced dynamics on the sliding surface,
-  ``2 e' + (c1 + lambda1) e + lambda2 int(e) = 0`` per axis (``paper-notes.md`` item
-  6; state ``[int(e), e]``), are exponentially stable with decay rate at least
-  ``decay_rate`` (Lyapunov LMI); ``value`` is the largest certified decay rate.
-* ``robust_stability``: the linearised closed loop (:mod:`gyroctl.linear`) at every
-  vertex of the ``[uncertainty]`` box has a *common* quadratic Lyapunov function:
+  ``2 e' + (c1 + lambda1) e + lambda2 int(e) = 0`` per axis (docs, "Theory", Section 3;
+  state ``[int(e), e]``), decay at least at ``decay_rate``: a Lyapunov LMI whose
+  certificate is verified. ``value`` is the largest certifiable rate, in closed form
+  ``-max Re eig(A)`` (any smaller rate has a quadratic certificate).
+* ``robust_stability``: the linearised loop (:mod:`gyroctl.linear`) at every vertex of
+  the ``[uncertainty]`` box has a *common* quadratic Lyapunov function (verified LMI):
   sufficient for stability over the box, not necessary; ``value`` is the largest
-  certified common decay rate.
+  certified common decay rate (a bisection; the gain map checks feasibility only).
 * ``hinf_bound``: an H-infinity bound from ``d`` to ``e`` of the nominal linearised
-  loop by the bounded real lemma; ``value`` is the bound.
-* ``switching_gain``: with the corrected derivation (docs, "Theory and departures"),
-  the disturbance and the approximation error enter ``S'`` doubled, so sliding needs
-  ``rho > 2 (E + eps_b)`` (``+ sigma_b`` for the fuzzy term), ``E`` a bound of
-  ``||d||``; ``value`` is the margin, positive when sufficient.
+  loop by the bounded real lemma (verified); ``value`` is the bound.
+* ``switching_gain`` (fixed switching ``rho S / max(|S|, phi)``): the disturbance and
+  the approximation error enter ``S'`` doubled (docs, "Theory", Section 4), so
+  sliding needs ``rho > 2 (||d|| + eps_b)``; ``||d||`` over the box ``|d_i| <= E_i``
+  is largest at a corner, ``sqrt(E_x^2 + E_y^2)``, a closed form. ``value`` is the
+  margin ``rho - 2 (||E|| + eps_b)``.
+* ``fuzzy_band`` (the adaptive fuzzy switching): the ultimate bound on ``|S_i|`` that
+  an ideal fuzzy term ``theta*' psi(S_i)`` with ``|theta*_m| <= max |theta0|``
+  guarantees against ``|d_i| + eps_b`` (docs, "Theory", Section 10); ``value`` is the
+  band, feasible when it is within ``surface_tolerance``. With a raw (unnormalised)
+  basis the term loses authority far from the centres, no band can be certified, and
+  the check is ``not_applicable``.
+
+:func:`evaluate_checks` runs them for one design; :func:`run_checks` for a config,
+and :func:`gain_map` over a grid, with the same statuses, so that a map point is
+``feasible`` exactly where ``check-gains`` with those gains exits 0.
 """
 
 from __future__ import annotations
 
+import math
+import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
-import cvxpy as cp
 import numpy as np
 
 from gyroctl.errors import ParameterError
 from gyroctl.laws.design import ControllerDesign
-from gyroctl.laws.paper import fuzzy_reach
-from gyroctl.lmi import SOLVERS, CheckResult, _solve, decay_rate_lmi, max_decay_rate
+from gyroctl.lmi import SOLVERS, CheckResult, decay_rate_lmi, max_decay_rate
+from gyroctl.parameters import DimensionlessParameters, as_dimensionless
+from gyroctl.sources import Disturbance
 from gyroctl.spec import MAP_GAINS, SPEC, record
 
 __all__ = [
-    "CHECK_NAMES",
+    "CheckContext",
     "GainCheckSettings",
     "GainMap",
     "GainReport",
-    "fuzzy_reach",
+    "check_names",
+    "evaluate_checks",
+    "fuzzy_band",
+    "fuzzy_band_check",
     "gain_map",
-    "gain_settings",
     "hinf_bound_check",
+    "ideal_fuzzy_switching",
     "robust_stability_check",
     "run_checks",
     "surface_decay_check",
     "surface_matrix",
     "switching_gain_check",
 ]
-
-CHECK_NAMES = ("surface_decay", "robust_stability", "hinf_bound", "switching_gain")
 
 
 @record(SPEC, "lmi")
@@ -58,10 +77,9 @@ class GainCheckSettings:
     and ``exp(-0.05 t)`` still falls to ``e^-1`` within the paper's 20-unit horizon. A
     negative ``disturbance_bound`` entry takes 3 times the gaussian ``std`` of that
     axis (a 3-sigma bound, exceeded by 0.27 % of samples) or the exact bound of a
-    deterministic disturbance (:meth:`resolved`). A continuous fuzzy basis cannot
-    approximate ``rho S / ||S||`` within less than the jump it smooths, so the
-    switching check uses at least the fuzzy term's reach for ``fuzzy_bound`` (see
-    :func:`switching_gain_check`).
+    deterministic disturbance (:meth:`resolved`). The default ``surface_tolerance``, 1
+    surface unit, is the band of the reaching-time metric: about 1/12 of the surface's
+    natural scale on the paper's reference, ``2 qd'(0) = 12.3``.
 
     {parameters}
     """
@@ -83,6 +101,27 @@ class GainCheckSettings:
         bound = tuple(d if g < 0 else g
                       for g, d in zip(self.disturbance_bound, derived, strict=True))
         return self.replace(disturbance_bound=bound)
+
+
+# -- the checks ---------------------------------------------------------------------------
+
+def check_names(design: ControllerDesign) -> tuple[str, ...]:
+    """The checks that apply to a design's kind, in the order they are reported.
+
+    Parameters
+    ----------
+    design : ControllerDesign
+        The controller.
+
+    Returns
+    -------
+    tuple of str
+        ``surface_decay``, ``robust_stability``, ``hinf_bound``, then
+        ``switching_gain`` (fixed switching) or ``fuzzy_band`` (fuzzy switching).
+    """
+    switching = design.implementation.switching
+    last = {"fixed": ("switching_gain",), "fuzzy": ("fuzzy_band",)}.get(switching, ())
+    return ("surface_decay", "robust_stability", "hinf_bound", *last)
 
 
 def surface_matrix(design: ControllerDesign) -> np.ndarray:
@@ -124,98 +163,179 @@ def surface_decay_check(design: ControllerDesign, decay_rate: float, *,
     Returns
     -------
     CheckResult
-        ``feasible`` when a verified ``P`` exists at ``decay_rate``; ``value`` the
-        largest certified rate (``None`` if the surface dynamics are unstable).
+        ``feasible`` when a verified ``P`` exists at ``decay_rate``. ``value`` is the
+        largest certifiable rate, ``-max Re eig(A)`` in closed form (``None`` if the
+        surface dynamics are unstable): for one matrix every rate below it has a
+        quadratic certificate, and none above.
     """
     a = surface_matrix(design)
+    best = -float(np.max(np.linalg.eigvals(a).real))
+    value = best if best > 0 else None
     at_rate = decay_rate_lmi(a, decay_rate, name="surface_decay", solvers=solvers)
-    best = max_decay_rate(a, name="surface_decay", solvers=solvers)
-    value = best.value if best.feasible else None
-    if at_rate.status == "feasible":
+    largest = "none (unstable)" if value is None else format(value, ".6g")
+    if at_rate.feasible:
         return CheckResult("surface_decay", "feasible", value, at_rate.certificate,
                            at_rate.solver, f"decay rate {decay_rate:g} certified; largest "
-                           f"certified {value:.6g}")
+                           f"certifiable -max Re eig(A) = {largest}")
     return CheckResult("surface_decay", at_rate.status, value, at_rate.certificate,
                        at_rate.solver, f"decay rate {decay_rate:g} not certified "
-                       f"({at_rate.message}); largest certified "
-                       f"{'none' if value is None else format(value, '.6g')}")
+                       f"({at_rate.message}); largest certifiable {largest}")
 
 
-def switching_gain_check(
-    design: ControllerDesign,
-    disturbance_bound: Sequence[float],
-    *,
-    approximation_bound: float = 0.0,
-    fuzzy_bound: float = 0.0,
-    tol: float = 1e-6,
-    solvers: Sequence[str] = SOLVERS,
-) -> CheckResult:
-    """Check ``switching_gain``: is the switching term large enough to slide?
+def switching_gain_check(design: ControllerDesign, disturbance_bound: Sequence[float], *,
+                         approximation_bound: float = 0.0) -> CheckResult:
+    """Check ``switching_gain``: is the fixed switching gain large enough to slide?
 
-    The required gain is the smallest ``rho_req`` with
-    ``rho_req >= 2 (||d|| + eps_b) + sigma_b`` for every ``d`` in the box
-    ``|d_i| <= E_i``: a small second-order cone program over the box's vertices
-    (``||d||`` is convex, so its maximum over the box is at a vertex), solved by
-    cvxpy and verified against the vertices.
-
-    The available gain is ``rho`` for BPIDGSMC and NBPIDGSMC. For NBPIDGSMFC it is the
-    fuzzy term's reach (:func:`fuzzy_reach`), and ``sigma_b`` is at least that reach:
-    the ideal ``rho S / ||S||`` jumps by ``2 rho`` at ``S = 0`` and a continuous
-    ``theta' psi(S)`` cannot come within less than ``rho`` of it near the jump, so the
-    paper's condition ``rho > E + eps_b + sigma_b`` cannot hold for the fuzzy term.
+    The required gain is ``2 (||d|| + eps_b)`` for the worst ``d`` in the box
+    ``|d_i| <= E_i``: ``||d||`` is convex, so its maximum is at a corner,
+    ``sqrt(E_x^2 + E_y^2)`` (closed form).
 
     Parameters
     ----------
     design : ControllerDesign
-        The controller.
+        A kind with fixed switching (BPIDGSMC, NBPIDGSMC).
     disturbance_bound : pair of float
         ``E_x, E_y`` [force units].
     approximation_bound : float, optional
-        ``eps_b`` [force units] (BPIDGSMC uses the exact model: no RBF term).
-    fuzzy_bound : float, optional
-        ``sigma_b`` [force units] (NBPIDGSMFC only).
-    tol : float, optional
-        Verification tolerance on ``rho_req``, relative (1e-6: well above the
-        solver's accuracy, well below any meaningful gain difference).
-    solvers : sequence of str, optional
-        Solvers to try.
+        ``eps_b`` [force units]; not used by BPIDGSMC, whose model is exact.
 
     Returns
     -------
     CheckResult
-        ``value`` = available gain - ``rho_req`` (positive when sufficient).
+        ``value`` = ``rho - 2 (||E|| + eps_b)`` [force units], positive when sufficient.
     """
     bound = np.abs(np.asarray(disturbance_bound, dtype=float))
     eps_b = approximation_bound if design.has_rbf else 0.0
-    if design.has_fuzzy:
-        available = fuzzy_reach(design)
-        sigma_b = max(fuzzy_bound, available)
-        what = f"fuzzy reach {available:g}"
-    else:
-        available = design.rho
-        sigma_b = 0.0
-        what = f"rho = {available:g}"
-    vertices = [np.array([sx * bound[0], sy * bound[1]]) for sx in (-1, 1) for sy in (-1, 1)]
-    rho = cp.Variable()
-    cons = [rho >= 2 * (cp.norm(v, 2) + eps_b) + sigma_b for v in vertices]
-    problem = cp.Problem(cp.Minimize(rho), cons)
-    solver, status = _solve(problem, solvers)
-    if solver is None or status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
-        return CheckResult("switching_gain", "solver_error", None, None, solver, str(status))
-    required = float(rho.value)
-    exact = max(2 * (float(np.linalg.norm(v)) + eps_b) + sigma_b for v in vertices)
-    if abs(required - exact) > tol * max(1.0, exact):
-        return CheckResult("switching_gain", "unverified", None, None, solver,
-                           f"required gain {required:.6g} disagrees with the vertex "
-                           f"bound {exact:.6g}")
-    margin = available - exact
-    status_out = "feasible" if margin > 0 else "infeasible"
-    note = (f"{what} vs required 2 (||d|| + eps_b) + sigma_b = {exact:.6g} "
-            f"(E = {bound[0]:g}, {bound[1]:g}; eps_b = {eps_b:g}; sigma_b = {sigma_b:g})")
-    if design.has_fuzzy:
-        note += "; sigma_b >= the fuzzy reach for any continuous fuzzy basis"
-    return CheckResult("switching_gain", status_out, margin, None, solver, note)
+    norm = float(math.hypot(*bound))
+    required = 2.0 * (norm + eps_b)
+    margin = design.rho - required
+    return CheckResult(
+        "switching_gain", "feasible" if margin > 0 else "infeasible", margin, None, None,
+        f"rho = {design.rho:g} vs required 2 (||E|| + eps_b) = {required:.6g} (E = "
+        f"{bound[0]:g}, {bound[1]:g}, ||E|| = {norm:.6g}; eps_b = {eps_b:g})")
 
+
+def ideal_fuzzy_switching(design: ControllerDesign, s) -> np.ndarray:
+    """The ideal fuzzy term ``h*(S) = B (psi_PM(S) - psi_NM(S))``, ``B = max |theta0|``.
+
+    The best fuzzy term with parameters of size at most ``B``: ``theta* = (-B, 0, B)``
+    on the normalised basis (docs, "Theory", Section 10).
+
+    Parameters
+    ----------
+    design : ControllerDesign
+        Gives the memberships and ``theta0``.
+    s : float or array_like
+        Surface values ``S_i`` [surface units].
+
+    Returns
+    -------
+    numpy.ndarray
+        ``h*(S)`` [force units], the shape of ``s``.
+    """
+    s = np.asarray(s, dtype=float)
+    c = np.asarray(design.fuzzy_centres, dtype=float)
+    logits = -(((s[..., None] - c) / design.fuzzy_width) ** 2)
+    logits -= logits.max(axis=-1, keepdims=True)
+    mu = np.exp(logits)
+    psi = mu / mu.sum(axis=-1, keepdims=True)
+    reach = float(np.max(np.abs(design.theta0)))
+    return reach * (psi[..., 2] - psi[..., 0])
+
+
+def fuzzy_band(design: ControllerDesign, bound: float, *, tol: float = 1e-12) -> float:
+    """The ultimate bound on ``|S_i|`` of the ideal fuzzy term against ``bound``.
+
+    The smallest ``b >= 0`` with ``h*(S) >= 2 bound`` for ``S >= b`` and
+    ``h*(S) <= -2 bound`` for ``S <= -b``: outside ``[-b, b]``,
+    ``S_i S_i' < 0`` whatever ``|w_i| <= bound`` (``S_i' = 2 w_i - h*(S_i)``). ``h*`` is
+    increasing (a softmax of logits linear in ``S``, with the PM slope above the NM
+    one), so each side is one root, found by bisection.
+
+    Parameters
+    ----------
+    design : ControllerDesign
+        A kind with the fuzzy switching, normalised basis.
+    bound : float
+        ``|w_i| = |d_i + eps_i|`` at most [force units].
+    tol : float, optional
+        Bisection stops at ``tol (1 + b)`` [surface units] (1e-12: rounding).
+
+    Returns
+    -------
+    float
+        The band ``b`` [surface units]; ``inf`` when ``max |theta0| <= 2 bound`` (the
+        term cannot dominate).
+    """
+    target = 2.0 * float(bound)
+    if float(np.max(np.abs(design.theta0))) <= target:
+        return math.inf
+    sides = []
+    for sign in (1.0, -1.0):
+        def excess(x, sign=sign):
+            return sign * float(ideal_fuzzy_switching(design, sign * x)) - target
+
+        if excess(0.0) >= 0:
+            sides.append(0.0)
+            continue
+        hi = max(abs(c) for c in design.fuzzy_centres) + design.fuzzy_width
+        while excess(hi) < 0:
+            hi *= 2.0
+            if hi > 1e12:
+                return math.inf  # numerically out of reach
+        lo = 0.0
+        while hi - lo > tol * (1.0 + hi):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if excess(mid) < 0 else (lo, mid)
+        sides.append(hi)
+    return max(sides)
+
+
+def fuzzy_band_check(design: ControllerDesign, disturbance_bound: Sequence[float], *,
+                     approximation_bound: float = 0.0,
+                     surface_tolerance: float = 1.0) -> CheckResult:
+    """Check ``fuzzy_band``: the ultimate bound on ``|S_i|`` under the fuzzy switching.
+
+    Per axis ``S_i' = 2 w_i - h_i - R_i`` with ``|w_i| <= E_i + eps_b`` (docs,
+    "Theory", Sections 4 and 10; the singular term ``R`` cancels against the
+    Lyapunov function of ``e1`` as in Section 5). The certificate is the band
+    :func:`fuzzy_band` of the ideal term of size ``max |theta0|``, the larger of the
+    two axes, compared with ``surface_tolerance``.
+
+    Parameters
+    ----------
+    design : ControllerDesign
+        A kind with the fuzzy switching.
+    disturbance_bound : pair of float
+        ``E_x, E_y`` [force units].
+    approximation_bound : float, optional
+        ``eps_b``, bound of the RBF approximation error [force units].
+    surface_tolerance : float, optional
+        The largest acceptable band [surface units].
+
+    Returns
+    -------
+    CheckResult
+        ``value`` the band [surface units] (``None`` when unbounded);
+        ``not_applicable`` for a raw (unnormalised) basis.
+    """
+    if not design.fuzzy_normalised:
+        return CheckResult("fuzzy_band", "not_applicable", None, None, None,
+                           "the raw (unnormalised) fuzzy basis loses authority far from "
+                           "its centres (h -> 0), so no ultimate bound on |S| can be "
+                           "certified; set fuzzy_normalised = true")
+    bound = np.abs(np.asarray(disturbance_bound, dtype=float))
+    band = max(fuzzy_band(design, e + approximation_bound) for e in bound)
+    reach = float(np.max(np.abs(design.theta0)))
+    what = (f"ideal fuzzy term of size max |theta0| = {reach:g} against "
+            f"2 (|d_i| + eps_b) = 2 ({bound.max():g} + {approximation_bound:g})")
+    if not math.isfinite(band):
+        return CheckResult("fuzzy_band", "infeasible", None, None, None,
+                           f"{what}: cannot dominate, no band")
+    status = "feasible" if band <= surface_tolerance else "infeasible"
+    return CheckResult("fuzzy_band", status, band, None, None,
+                       f"{what}: |S_i| ultimately <= {band:.6g} (tolerance "
+                       f"{surface_tolerance:g})")
 
 
 def _vertex_loops(design: ControllerDesign, box, boundary_layer: float):
@@ -232,6 +352,7 @@ def robust_stability_check(
     box,
     *,
     boundary_layer: float = 1.0,
+    value: bool = True,
     solvers: Sequence[str] = SOLVERS,
 ) -> CheckResult:
     """Check ``robust_stability``: a common quadratic Lyapunov function over the box.
@@ -247,18 +368,22 @@ def robust_stability_check(
     Parameters
     ----------
     design : ControllerDesign
-        The controller (nominal model in ``design.model``).
+        The controller (nominal model ``design.model``, else the box's nominal).
     box : gyroctl.uncertainty.UncertainBox
         The uncertain plant.
     boundary_layer : float, optional
         ``phi`` of the linearised switching term [surface units].
+    value : bool, optional
+        Find the largest certified common decay rate by bisection (default); with
+        ``False`` only the feasibility LMI at rate 0 is solved (the status is the
+        same) and ``value`` is ``None``.
     solvers : sequence of str, optional
         Solvers to try.
 
     Returns
     -------
     CheckResult
-        ``feasible`` when a verified common ``P`` exists (``alpha = 0``); ``value`` the
+        ``feasible`` when a verified common ``P`` exists at rate 0; ``value`` the
         largest certified common decay rate [1 per time unit].
     """
     loops = _vertex_loops(design, box, boundary_layer)
@@ -268,19 +393,23 @@ def robust_stability_check(
         return CheckResult("robust_stability", "infeasible", None, None, None,
                            f"{unstable} of {len(loops)} vertex loops are unstable: no "
                            "Lyapunov function can exist")
-    # Three significant digits are plenty for a certified rate; each bisection step is
-    # an LMI with one block per vertex.
-    best = max_decay_rate(mats, name="robust_stability", rel_tol=1e-3, solvers=solvers)
+    if value:
+        # Three significant digits are plenty for a certified rate; each bisection step
+        # is an LMI with one block per vertex.
+        best = max_decay_rate(mats, name="robust_stability", rel_tol=1e-3, solvers=solvers)
+    else:
+        best = decay_rate_lmi(mats, 0.0, name="robust_stability", solvers=solvers)
     if not best.feasible:
         return CheckResult("robust_stability", best.status, None, best.certificate,
                            best.solver, f"no common quadratic Lyapunov function over "
                            f"{len(mats)} vertices ({best.message}); sufficient, not "
                            "necessary: the box may still be stable")
     slowest = min(-float(np.max(np.linalg.eigvals(a).real)) for a in mats)
-    return CheckResult("robust_stability", "feasible", best.value, best.certificate,
-                       best.solver, f"common P over {len(mats)} vertices, certified decay "
-                       f"rate {best.value:.4g} (slowest vertex pole {-slowest:.4g}); "
-                       "sufficient, not necessary")
+    rate = f"certified decay rate {best.value:.4g}" if value else "stability certified"
+    return CheckResult("robust_stability", "feasible", best.value if value else None,
+                       best.certificate, best.solver,
+                       f"common P over {len(mats)} vertices, {rate} (slowest vertex "
+                       f"pole {-slowest:.4g}); sufficient, not necessary")
 
 
 def hinf_bound_check(
@@ -318,14 +447,145 @@ def hinf_bound_check(
     return hinf_bound_lmi(sys_.A, sys_.B, sys_.C, sys_.D, name="hinf_bound", solvers=solvers)
 
 
+# -- one evaluation for check-gains and the map -------------------------------------------
+
+@dataclass(frozen=True)
+class CheckContext:
+    """Everything the checks need besides the gains.
+
+    Parameters
+    ----------
+    settings : GainCheckSettings
+        The ``[lmi]`` settings; a negative ``disturbance_bound`` entry is taken from
+        ``disturbance``.
+    disturbance : Disturbance
+        The scenario's disturbance (for the bound).
+    plant : DimensionlessParameters or PhysicalParameters, optional
+        The nominal plant of the linearised loops (default: the paper's gyroscope).
+    box : gyroctl.uncertainty.UncertainBox, optional
+        The uncertain plant (default: the ``[uncertainty]`` defaults around ``plant``).
+    boundary_layer : float
+        ``phi`` of the linearised fixed switching [surface units] (``[analysis]
+        boundary_layer``).
+    """
+
+    settings: GainCheckSettings = field(default_factory=GainCheckSettings)
+    disturbance: Disturbance = field(default_factory=Disturbance)
+    plant: DimensionlessParameters | None = None
+    box: object = None
+    boundary_layer: float = 1.0
+
+    def __post_init__(self):
+        from gyroctl.parameters import PAPER_DIMENSIONLESS
+        from gyroctl.uncertainty import UncertainBox
+
+        plant = PAPER_DIMENSIONLESS if self.plant is None else as_dimensionless(self.plant)
+        object.__setattr__(self, "plant", plant)
+        if self.box is None:
+            object.__setattr__(self, "box", UncertainBox(nominal=plant))
+        object.__setattr__(self, "settings", self.settings.resolved(self.disturbance))
+
+    @classmethod
+    def from_config(cls, config) -> CheckContext:
+        """The context of a validated config (``[lmi]``, ``[disturbance]``,
+        ``[gyroscope]``, ``[uncertainty]``, ``[analysis] boundary_layer``).
+
+        Parameters
+        ----------
+        config : gyroctl.config.Config
+            The configuration.
+
+        Returns
+        -------
+        CheckContext
+        """
+        from gyroctl.scenario import Scenario
+        from gyroctl.studies.analysis import AnalysisSettings
+
+        scenario = Scenario.from_config(config)
+        analysis = AnalysisSettings.from_config(config)
+        try:
+            settings = GainCheckSettings(**config.given_values("lmi"))
+        except ParameterError as exc:
+            raise config.error("lmi", exc) from None
+        return cls(settings, scenario.disturbance, scenario.plant, analysis.box,
+                   analysis.boundary_layer)
+
+
+def evaluate_checks(design: ControllerDesign, context: CheckContext | None = None, *,
+                    values: bool = True, solvers: Sequence[str] = SOLVERS
+                    ) -> list[CheckResult]:
+    """Run every check that applies to a design (:func:`check_names`).
+
+    Parameters
+    ----------
+    design : ControllerDesign
+        The gains.
+    context : CheckContext, optional
+        Plant, box, disturbance bound and settings (default: the defaults).
+    values : bool, optional
+        Compute every value; ``False`` skips the bisection of ``robust_stability``
+        (its status is the same), as the gain map does.
+    solvers : sequence of str, optional
+        Solvers to try.
+
+    Returns
+    -------
+    list of CheckResult
+        In :func:`check_names` order.
+    """
+    ctx = context or CheckContext()
+    st = ctx.settings
+    phi = ctx.boundary_layer
+    out = []
+    for name in check_names(design):
+        if name == "surface_decay":
+            out.append(surface_decay_check(design, st.decay_rate, solvers=solvers))
+        elif name == "robust_stability":
+            out.append(robust_stability_check(design, ctx.box, boundary_layer=phi,
+                                              value=values, solvers=solvers))
+        elif name == "hinf_bound":
+            out.append(hinf_bound_check(design, ctx.plant, boundary_layer=phi,
+                                        solvers=solvers))
+        elif name == "switching_gain":
+            out.append(switching_gain_check(design, st.disturbance_bound,
+                                            approximation_bound=st.approximation_bound))
+        else:
+            out.append(fuzzy_band_check(design, st.disturbance_bound,
+                                        approximation_bound=st.approximation_bound,
+                                        surface_tolerance=st.surface_tolerance))
+    return out
+
+
+def verdict(checks: Sequence[CheckResult]) -> str:
+    """The verdict of a set of checks: ``feasible`` when every applicable one is.
+
+    Parameters
+    ----------
+    checks : sequence of CheckResult
+        The checks (``not_applicable`` ones are left out).
+
+    Returns
+    -------
+    str
+        ``"feasible"``; else ``"solver_error"`` if any failed to solve, ``"infeasible"``
+        if any is infeasible, ``"unverified"`` otherwise.
+    """
+    statuses = [c.status for c in checks if c.status != "not_applicable"]
+    for status in ("solver_error", "infeasible", "unverified"):
+        if status in statuses:
+            return status
+    return "feasible"
+
+
 @dataclass(frozen=True)
 class GainReport:
-    """All four checks for one configuration.
+    """The checks for one configuration.
 
     Attributes
     ----------
     checks : list of CheckResult
-        In :data:`CHECK_NAMES` order.
+        In :func:`check_names` order.
     seconds : float
         Wall time [s].
     """
@@ -334,19 +594,23 @@ class GainReport:
     seconds: float
 
     @property
+    def verdict(self) -> str:
+        """See :func:`verdict`."""
+        return verdict(self.checks)
+
+    @property
     def feasible(self) -> bool:
-        """Whether every check is feasible."""
-        return all(c.feasible for c in self.checks)
+        """Whether every applicable check is feasible."""
+        return self.verdict == "feasible"
 
     def as_dict(self) -> dict:
         """The JSON of ``gyroctl check-gains --json``."""
-        return {"feasible": self.feasible,
-                "checks": [{k: c.as_dict()[k] for k in ("name", "status", "value", "solver",
-                                                         "message")} for c in self.checks]}
+        return {"feasible": self.feasible, "verdict": self.verdict,
+                "checks": [c.as_dict() for c in self.checks]}
 
 
 def run_checks(config, *, solvers: Sequence[str] = SOLVERS) -> GainReport:
-    """Run the four checks for a validated config.
+    """Run the checks for a validated config.
 
     Parameters
     ----------
@@ -360,48 +624,15 @@ def run_checks(config, *, solvers: Sequence[str] = SOLVERS) -> GainReport:
     -------
     GainReport
     """
-    import time
-
     from gyroctl.scenario import Scenario
-    from gyroctl.studies.analysis import AnalysisSettings
 
     start = time.perf_counter()
-    scenario = Scenario.from_config(config)
-    analysis = AnalysisSettings.from_config(config)
-    settings = gain_settings(config, scenario)
-    design = scenario.design
-    phi = analysis.boundary_layer
-    checks = [
-        surface_decay_check(design, settings.decay_rate, solvers=solvers),
-        robust_stability_check(design, analysis.box, boundary_layer=phi, solvers=solvers),
-        hinf_bound_check(design, scenario.plant, boundary_layer=phi, solvers=solvers),
-        switching_gain_check(design, settings.disturbance_bound,
-                             approximation_bound=settings.approximation_bound,
-                             fuzzy_bound=settings.fuzzy_bound, solvers=solvers),
-    ]
+    design = Scenario.from_config(config).design
+    checks = evaluate_checks(design, CheckContext.from_config(config), solvers=solvers)
     return GainReport(checks, time.perf_counter() - start)
 
 
-def gain_settings(config, scenario) -> GainCheckSettings:
-    """The ``[lmi]`` settings, with the disturbance bound resolved.
-
-    Parameters
-    ----------
-    config : gyroctl.config.Config
-        The configuration.
-    scenario : gyroctl.scenario.Scenario
-        Its scenario (gives the disturbance).
-
-    Returns
-    -------
-    GainCheckSettings
-    """
-    try:
-        settings = GainCheckSettings(**config.given_values("lmi"))
-    except ParameterError as exc:
-        raise config.error("lmi", exc) from None
-    return settings.resolved(scenario.disturbance)
-
+# -- the map ---------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
 class GainMap:
@@ -413,13 +644,18 @@ class GainMap:
         The ``[controller]`` keys varied.
     x, y : numpy.ndarray
         Grid values.
+    design : ControllerDesign
+        The design the map varies (marked on the figure).
+    checks : tuple of str
+        The checks evaluated at every point (:func:`check_names`).
     status : numpy.ndarray
-        ``(len(y), len(x))`` strings: ``"feasible"`` when ``surface_decay`` and
-        ``hinf_bound`` are both feasible, else the first failing status.
-    surface_decay_rate : numpy.ndarray
-        ``(len(y), len(x))`` largest certified surface decay rate (NaN if none).
-    hinf_bound : numpy.ndarray
-        ``(len(y), len(x))`` certified H-infinity bound d -> e (NaN if none).
+        ``(len(y), len(x))`` strings: the verdict at each point (:func:`verdict`), or
+        ``"invalid (<field>)"`` for gains the design rejects.
+    check_status : dict
+        Check name -> ``(len(y), len(x))`` statuses.
+    check_value : dict
+        Check name -> ``(len(y), len(x))`` values (NaN where none:
+        ``robust_stability`` is checked for feasibility only).
     seconds : float
         Wall time [s].
     """
@@ -428,17 +664,28 @@ class GainMap:
     y_gain: str
     x: np.ndarray
     y: np.ndarray
+    design: ControllerDesign
+    checks: tuple[str, ...]
     status: np.ndarray
-    surface_decay_rate: np.ndarray
-    hinf_bound: np.ndarray
+    check_status: dict
+    check_value: dict
     seconds: float
 
+    def header(self) -> list[str]:
+        """CSV header: ``x_gain, y_gain, status``, then each check's status and value."""
+        cols = [self.x_gain, self.y_gain, "status"]
+        for name in self.checks:
+            cols += [f"{name}_status", f"{name}_value"]
+        return cols
+
     def rows(self):
-        """CSV rows: ``x, y, status, surface_decay_rate, hinf_bound``."""
+        """CSV rows, in :meth:`header` order (``x`` fastest)."""
         for j, yv in enumerate(self.y):
             for i, xv in enumerate(self.x):
-                yield (xv, yv, self.status[j, i], self.surface_decay_rate[j, i],
-                       self.hinf_bound[j, i])
+                row = [float(xv), float(yv), self.status[j, i]]
+                for name in self.checks:
+                    row += [self.check_status[name][j, i], float(self.check_value[name][j, i])]
+                yield row
 
 
 def gain_map(
@@ -448,27 +695,27 @@ def gain_map(
     y_gain: str,
     y_values,
     *,
-    decay_rate: float,
-    plant=None,
-    boundary_layer: float = 1.0,
+    context: CheckContext | None = None,
     solvers: Sequence[str] = SOLVERS,
 ) -> GainMap:
-    """Run ``surface_decay`` and ``hinf_bound`` over a grid of two gains.
+    """Run the checks of ``check-gains`` over a grid of two gains.
+
+    Each point gets exactly the checks and statuses of :func:`evaluate_checks`, so it
+    is ``feasible`` exactly where ``check-gains`` with those gains exits 0. Only the
+    bisection of ``robust_stability``'s value is skipped (its feasibility LMI decides
+    the status alone).
 
     Parameters
     ----------
     design : ControllerDesign
         The base design.
     x_gain, y_gain : str
-        ``[controller]`` keys (the paper's symbols: ``"lambda1"``, ``"rho"``, ...).
+        ``[controller]`` keys (the paper's symbols: ``"lambda1"``, ``"rho"``, ...), of
+        :data:`gyroctl.spec.MAP_GAINS` and used by the design's kind.
     x_values, y_values : array_like
         Grid values of each gain.
-    decay_rate : float
-        Required surface decay rate [1 per time unit].
-    plant : PhysicalParameters or DimensionlessParameters, optional
-        The plant of the linearised loops (default: the design's nominal model).
-    boundary_layer : float, optional
-        ``phi`` of the linearised switching term [surface units].
+    context : CheckContext, optional
+        Plant, box, disturbance and settings (default: the defaults).
     solvers : sequence of str, optional
         Solvers to try.
 
@@ -476,22 +723,22 @@ def gain_map(
     -------
     GainMap
     """
-    import time
-
     for field_name, key in (("x_gain", x_gain), ("y_gain", y_gain)):
         if key not in MAP_GAINS:
             raise ParameterError(field_name, key, "be one of " + ", ".join(MAP_GAINS))
         if not design.uses(key):
-            raise ParameterError(field_name, key, f"be a gain that {design.kind} uses "
-                                 "(its linearised switching uses theta0, not rho)"
-                                 if key == "rho" else f"be a gain that {design.kind} uses")
+            raise ParameterError(field_name, key, f"be a gain that {design.kind} uses"
+                                 + (" (its switching uses theta0, not rho)"
+                                    if key == "rho" else ""))
     if x_gain == y_gain:
         raise ParameterError("y_gain", y_gain, "differ from x_gain")
     start = time.perf_counter()
+    ctx = context or CheckContext()
+    names = check_names(design)
     xs, ys = np.asarray(x_values, dtype=float), np.asarray(y_values, dtype=float)
     status = np.empty((ys.size, xs.size), dtype=object)
-    rate = np.full(status.shape, np.nan)
-    bound = np.full(status.shape, np.nan)
+    check_status = {n: np.full(status.shape, "", dtype=object) for n in names}
+    check_value = {n: np.full(status.shape, np.nan) for n in names}
     for j, yv in enumerate(ys):
         for i, xv in enumerate(xs):
             try:
@@ -499,16 +746,11 @@ def gain_map(
             except ParameterError as exc:
                 status[j, i] = f"invalid ({exc.field})"
                 continue
-            # The status is the very check of check-gains at decay_rate; the rate (three
-            # digits are enough for a map) comes from the bisection.
-            at_rate = decay_rate_lmi(surface_matrix(d), decay_rate, name="surface_decay",
-                                     solvers=solvers)
-            sd = max_decay_rate(surface_matrix(d), name="surface_decay", rel_tol=1e-3,
-                                solvers=solvers)
-            hb = hinf_bound_check(d, plant, boundary_layer=boundary_layer, solvers=solvers)
-            if sd.feasible:
-                rate[j, i] = sd.value
-            if hb.feasible:
-                bound[j, i] = hb.value
-            status[j, i] = at_rate.status if not at_rate.feasible else hb.status
-    return GainMap(x_gain, y_gain, xs, ys, status, rate, bound, time.perf_counter() - start)
+            results = evaluate_checks(d, ctx, values=False, solvers=solvers)
+            for res in results:
+                check_status[res.name][j, i] = res.status
+                if res.value is not None:
+                    check_value[res.name][j, i] = res.value
+            status[j, i] = verdict(results)
+    return GainMap(x_gain, y_gain, xs, ys, design, names, status, check_status, check_value,
+                   time.perf_counter() - start)

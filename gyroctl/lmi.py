@@ -10,7 +10,9 @@ Every check returns a :class:`CheckResult` whose ``status`` is
 * ``"unverified"``: the solver said "optimal" but its certificate fails verification
   (an interior-point solver can report success on a problem that is infeasible by a
   hair);
-* ``"solver_error"``: no solver produced an answer.
+* ``"solver_error"``: no solver produced an answer;
+* ``"not_applicable"``: no certificate can be given honestly for this design (the
+  message says why); such a check is left out of a verdict.
 
 Clarabel is the default solver; SCS is tried only when Clarabel fails.
 
@@ -45,7 +47,7 @@ __all__ = [
 
 SOLVERS = ("CLARABEL", "SCS")
 """Solvers in the order they are tried."""
-STATUSES = ("feasible", "infeasible", "unverified", "solver_error")
+STATUSES = ("feasible", "infeasible", "unverified", "solver_error", "not_applicable")
 
 
 @dataclass(frozen=True)

@@ -443,9 +443,19 @@ def plot_margin_distributions(result, *, title: str | None = None):
     return fig
 
 
+# The Okabe-Ito palette: distinguishable with every common colour-vision deficiency.
+_VERDICT_COLOURS = {"feasible": "#009E73", "infeasible": "#D55E00", "unverified": "#E69F00",
+                    "solver_error": "#CC79A7", "invalid": "#999999"}
+
+
 def plot_gain_map(gmap, *, decay_rate: float | None = None,
-                  title: str = "Gain map: surface decay rate and feasibility"):
-    """The feasible region of a gain map, with the surface decay rate as contours.
+                  title: str | None = None):
+    """The verdict of ``check-gains`` over a gain map, the surface decay rate, the bound.
+
+    Left: the verdict at each grid point (every check that applies, as in
+    ``gyroctl check-gains``), with contours of the certifiable surface decay rate and
+    the required rate drawn thick. Right: the certified H-infinity bound ``d -> e`` of
+    the linearised loop. The design the map varies is marked on both.
 
     Parameters
     ----------
@@ -453,33 +463,65 @@ def plot_gain_map(gmap, *, decay_rate: float | None = None,
         The map.
     decay_rate : float, optional
         Required decay rate, drawn as a thick contour [1 per time unit].
-    title : str
-        Figure title.
+    title : str, optional
+        Figure title (default: names the gains and the checks).
 
     Returns
     -------
     matplotlib.figure.Figure
     """
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
-    fig.suptitle(title, fontsize=11)
+    from matplotlib.colors import ListedColormap
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4), layout="constrained")
+    fig.suptitle(title or f"Gain map over {gmap.x_gain} and {gmap.y_gain}: "
+                 f"{', '.join(gmap.checks)}", fontsize=10)
     xx, yy = np.meshgrid(gmap.x, gmap.y)
-    feasible = np.vectorize(lambda s: s == "feasible")(gmap.status).astype(float)
+    names = list(_VERDICT_COLOURS)
+    codes = np.vectorize(lambda v: names.index(v.split(" ")[0]) if v.split(" ")[0]
+                         in names else names.index("invalid"))(gmap.status)
+    d0 = (getattr(gmap.design, gmap.x_gain), getattr(gmap.design, gmap.y_gain))
+    design_label = f"design ({gmap.x_gain} = {d0[0]:g}, {gmap.y_gain} = {d0[1]:g})"
     ax = axes[0]
-    ax.pcolormesh(xx, yy, feasible, cmap="RdYlGn", vmin=0, vmax=1, shading="nearest")
-    rate = np.where(np.isfinite(gmap.surface_decay_rate), gmap.surface_decay_rate, np.nan)
-    if np.isfinite(rate).sum() >= 4:
+    ax.pcolormesh(xx, yy, codes, cmap=ListedColormap(list(_VERDICT_COLOURS.values())),
+                  vmin=-0.5, vmax=len(names) - 0.5, shading="nearest")
+    handles = [Patch(color=_VERDICT_COLOURS[n], label=n) for n in names
+               if (codes == names.index(n)).any()]
+    rate = gmap.check_value.get("surface_decay")
+    if rate is not None and np.isfinite(rate).sum() >= 4 and gmap.x.size > 1 \
+            and gmap.y.size > 1:
         cs = ax.contour(xx, yy, rate, colors="k", linewidths=0.6)
         ax.clabel(cs, fontsize=7)
+        handles.append(Line2D([], [], color="k", lw=0.6,
+                              label="certifiable surface decay rate [1/time unit]"))
         if decay_rate is not None and np.nanmin(rate) < decay_rate < np.nanmax(rate):
-            ax.contour(xx, yy, rate, levels=[decay_rate], colors="b", linewidths=2)
-    ax.set_xlabel(gmap.x_gain)
-    ax.set_ylabel(gmap.y_gain)
-    ax.set_title("feasible (green); contours: surface decay rate", fontsize=9)
+            ax.contour(xx, yy, rate, levels=[decay_rate], colors="#0072B2", linewidths=2.2)
+            handles.append(Line2D([], [], color="#0072B2", lw=2.2,
+                                  label=f"required decay rate {decay_rate:g}"))
+    ax.plot(*d0, marker="*", ms=14, mec="k", mfc="w", ls="none")
+    handles.append(Line2D([], [], marker="*", ms=12, mec="k", mfc="w", ls="none",
+                          label=design_label))
+    ax.set_xlabel(f"{gmap.x_gain} [{_gain_unit(gmap.x_gain)}]")
+    ax.set_ylabel(f"{gmap.y_gain} [{_gain_unit(gmap.y_gain)}]")
+    ax.set_title("verdict of check-gains at each point", fontsize=9)
+    ax.legend(handles=handles, fontsize=7, loc="upper center", ncol=2,
+              bbox_to_anchor=(0.5, -0.14), borderaxespad=0)
     ax = axes[1]
-    bound = np.where(np.isfinite(gmap.hinf_bound), gmap.hinf_bound, np.nan)
-    mesh = ax.pcolormesh(xx, yy, np.log10(bound), shading="nearest")
-    fig.colorbar(mesh, ax=ax, label="log10 H-inf bound d -> e")
-    ax.set_xlabel(gmap.x_gain)
-    ax.set_ylabel(gmap.y_gain)
-    ax.set_title("H-infinity bound of the linearised loop", fontsize=9)
+    bound = gmap.check_value.get("hinf_bound", np.full(xx.shape, np.nan))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mesh = ax.pcolormesh(xx, yy, np.log10(bound), shading="nearest", cmap="viridis")
+    fig.colorbar(mesh, ax=ax, label="log10 of the H-inf bound d -> e [-]")
+    ax.plot(*d0, marker="*", ms=14, mec="k", mfc="w", ls="none")
+    ax.set_xlabel(f"{gmap.x_gain} [{_gain_unit(gmap.x_gain)}]")
+    ax.set_ylabel(f"{gmap.y_gain} [{_gain_unit(gmap.y_gain)}]")
+    ax.set_title("H-infinity bound of the linearised loop (star: the design; blank: "
+                 "none certified)", fontsize=9)
     return fig
+
+
+def _gain_unit(key: str) -> str:
+    """The unit of a ``[controller]`` gain, from the spec."""
+    from gyroctl.spec import SPEC
+
+    return SPEC.param(f"controller.{key}").unit or "-"

@@ -6,12 +6,15 @@ import numpy as np
 import pytest
 
 from gyroctl.gains import (
-    fuzzy_reach,
+    GainReport,
+    fuzzy_band,
+    fuzzy_band_check,
     surface_decay_check,
     surface_matrix,
     switching_gain_check,
 )
 from gyroctl.laws import ControllerDesign
+from gyroctl.laws.paper import fuzzy_reach
 from gyroctl.lmi import decay_rate_lmi, hinf_bound_lmi, max_decay_rate
 
 
@@ -104,13 +107,66 @@ def test_switching_gain_margin_closed_form():
     assert tight.status == "infeasible"  # 2 * 40 sqrt 2 = 113 > 100
 
 
-def test_switching_gain_of_the_fuzzy_term_cannot_hold():
+def band_closed_form(bound, reach, c=10.0, width=5.0):
+    """docs/theory.md Section 10: the band of the symmetric memberships (-c, 0, c)."""
+    r, kappa = 2 * bound / reach, c**2 / width**2
+    y = (r + np.sqrt(r**2 + 4 * np.exp(-2 * kappa) * (1 - r**2))) \
+        / (2 * np.exp(-kappa) * (1 - r))
+    return width**2 / (2 * c) * np.log(y)
+
+
+@pytest.mark.parametrize(("theta0", "centre", "width", "bound"), [
+    ((-100.0, 0.0, 100.0), 10.0, 5.0, 30.0),   # the paper's memberships, 3-sigma bound
+    ((-100.0, 0.0, 100.0), 10.0, 5.0, 10.0),
+    ((-200.0, 0.0, 200.0), 10.0, 5.0, 30.0),   # a larger fuzzy term: a narrower band
+    ((-100.0, 0.0, 100.0), 1.0, 0.5, 30.0),    # the adjusted memberships of the report
+])
+def test_fuzzy_band_equals_its_closed_form(theta0, centre, width, bound):
+    design = ControllerDesign(theta0=theta0, fuzzy_centres=(-centre, 0.0, centre),
+                              fuzzy_width=width)
+    expected = band_closed_form(bound, max(abs(t) for t in theta0), centre, width)
+    # Bisection to 1e-12 (1 + b) against a closed form: agreement to rounding, 1e-9.
+    assert fuzzy_band(design, bound) == pytest.approx(expected, rel=1e-9, abs=1e-12)
+
+
+def test_fuzzy_band_check_known_feasible_infeasible_and_not_applicable():
     design = ControllerDesign(kind="nbpidgsmfc")
     assert fuzzy_reach(design) == 100.0  # normalised basis: max |theta0|
-    res = switching_gain_check(design, (30.0, 30.0))
-    # sigma_b >= reach, so margin = reach - 2 ||E|| - reach = -2 ||E|| (closed form).
-    assert res.status == "infeasible"
-    assert res.value == pytest.approx(-2 * 30 * np.sqrt(2), rel=1e-6)
+    # No disturbance and eps_b = 0: the band is 0, feasible at any tolerance.
+    quiet = fuzzy_band_check(design, (0.0, 0.0))
+    assert quiet.feasible and quiet.value == 0.0
+    # The paper's 3-sigma bound 30: b = 5.5076 (closed form) > the tolerance 1.
+    loud = fuzzy_band_check(design, (30.0, 30.0))
+    assert loud.status == "infeasible"
+    assert loud.value == pytest.approx(band_closed_form(30.0, 100.0), rel=1e-9)
+    assert fuzzy_band_check(design, (30.0, 30.0), surface_tolerance=6.0).feasible
+    # The approximation bound adds to the disturbance: 20 + 10 is the same band as 30.
+    assert fuzzy_band_check(design, (20.0, 5.0), approximation_bound=10.0).value \
+        == pytest.approx(loud.value, rel=1e-12)
+    # 2 (E + eps_b) >= max |theta0|: the term cannot dominate, no band.
+    assert fuzzy_band_check(design, (50.0, 0.0)).status == "infeasible"
+    assert fuzzy_band_check(design, (50.0, 0.0)).value is None
+    # The certificate changes with the gains: a larger theta0 narrows the band.
+    wide = fuzzy_band_check(design.replace(theta0=(-300.0, 0.0, 300.0)), (30.0, 30.0))
+    assert wide.value == pytest.approx(band_closed_form(30.0, 300.0), rel=1e-9)
+    assert wide.value < loud.value
+    # A raw basis loses authority far from the centres: no certificate, no verdict.
+    raw = fuzzy_band_check(design.replace(fuzzy_normalised=False), (0.0, 0.0))
+    assert raw.status == "not_applicable" and "unnormalised" in raw.message
+    assert GainReport([quiet, raw], 0.0).feasible
+    assert not GainReport([loud, raw], 0.0).feasible
+
+
+def test_surface_decay_value_is_the_spectral_abscissa_and_the_lmi_agrees():
+    design = ControllerDesign(lambda1=60.0, lambda2=4.0)
+    # Closed form: the slow root of 2 s^2 + (c1 + lambda1) s + lambda2 = 2 s^2 + 70 s + 4.
+    slow = -max(np.roots([2.0, 70.0, 4.0]).real)
+    res = surface_decay_check(design, 0.05)
+    assert res.value == pytest.approx(slow, rel=1e-12)
+    # The bisection of verified LMIs approaches it from below, conservative by the
+    # certification margin 1e-5 (lmi.decay_rate_lmi) plus the bracket 1e-7 * slow.
+    best = max_decay_rate(surface_matrix(design), rel_tol=1e-7)
+    assert 0 <= slow - best.value <= 1e-5 + 2e-7 * slow
 
 
 def test_hinf_bound_is_verified_strictly_at_small_norms():

@@ -264,9 +264,10 @@ TABLES = (
             Param("approximation_bound", 0.0, "float", "eps_b, bound of the RBF "
                   "approximation error (the paper: 'arbitrarily small')", "force units",
                   check=non_negative, symbol=r"\varepsilon_b"),
-            Param("fuzzy_bound", 0.0, "float", "sigma_b, bound of the fuzzy approximation "
-                  "error (at least the fuzzy term's reach is used: see the docs)",
-                  "force units", check=non_negative, symbol=r"\sigma_b"),
+            Param("surface_tolerance", 1.0, "float", "largest acceptable ultimate bound "
+                  "on |S_i| under the fuzzy switching (the reaching-time band: about 1/12 "
+                  "of 2 qd'(0) = 12.3 on the paper's reference)", "surface units",
+                  check=positive),
         ),
     ),
     Table(
@@ -275,13 +276,13 @@ TABLES = (
         (
             Param("x_gain", "lambda1", "str", "first gain ([controller] key)", "",
                   choices=MAP_GAINS),
-            Param("x_range", (20.0, 300.0), "vector", "[min, max] of the first gain",
-                  length=2),
+            Param("x_range", (20.0, 180.0), "vector", "[min, max] of the first gain "
+                  "(the default grid holds the paper's lambda1 = 100)", length=2),
             Param("y_gain", "lambda2", "str", "second gain ([controller] key)", "",
                   choices=MAP_GAINS),
-            Param("y_range", (1.0, 60.0), "vector", "[min, max] of the second gain",
-                  length=2),
-            Param("resolution", (11.0, 11.0), "vector", "grid points along x and y "
+            Param("y_range", (2.0, 18.0), "vector", "[min, max] of the second gain "
+                  "(the default grid holds the paper's lambda2 = 10)", length=2),
+            Param("resolution", (5.0, 5.0), "vector", "grid points along x and y "
                   "(integers >= 2)", "", length=2,
                   check=lambda v: None if 2 <= v <= 201 and v == int(v) else
                   "be integers between 2 and 201"),
@@ -295,7 +296,7 @@ _FIXED_SWITCHING = ("controller.rho", "controller.boundary_layer", "analysis.bou
 _RBF = ("controller.F", "controller.rbf_input", "controller.rbf_grid", "controller.rbf_width",
         "controller.rbf_scale", "controller.rbf_linear", "lmi.approximation_bound")
 _FUZZY = ("controller.gamma", "controller.fuzzy_centres", "controller.fuzzy_width",
-          "controller.fuzzy_normalised", "controller.theta0", "lmi.fuzzy_bound")
+          "controller.fuzzy_normalised", "controller.theta0", "lmi.surface_tolerance")
 
 CONTROLLER_KINDS = (
     Variant("bpidgsmc", "BPIDGSMC", "backstepping PID global sliding mode control with "
