@@ -63,12 +63,35 @@ def law(func):
 
 
 def helper(func):
-    """Compile a helper of the laws: a plain function of floats and arrays (cached)."""
+    """Compile a helper of the laws: a plain function of floats and arrays (cached).
+
+    Parameters
+    ----------
+    func : callable
+        A function in numba's subset of Python; its signature is inferred at the first
+        call.
+
+    Returns
+    -------
+    numba.core.registry.CPUDispatcher
+    """
     return numba.njit(cache=_CACHE, nogil=True, error_model="numpy")(func)
 
 
 def kernel(signature):
-    """Compile an engine kernel with an explicit signature (cached, releases the GIL)."""
+    """Compile an engine kernel with an explicit signature (cached, releases the GIL).
+
+    Parameters
+    ----------
+    signature : numba.core.typing.templates.Signature
+        The kernel's numba signature (its arguments may include :data:`LAW_TYPE`).
+
+    Returns
+    -------
+    callable
+        A decorator compiling a function to a
+        :class:`numba.core.registry.CPUDispatcher`.
+    """
     return numba.njit(signature, cache=_CACHE, nogil=True, error_model="numpy")
 
 

@@ -42,7 +42,7 @@ __all__ = ["BatchResult", "simulate_batch"]
 class BatchResult:
     """Per-run metrics (always) and decimated trajectories (when asked for).
 
-    Attributes
+    Parameters
     ----------
     metrics : list of dict
         One dict per run, keys :data:`gyroctl.metrics.METRIC_KEYS`.
@@ -152,6 +152,19 @@ def simulate_batch(
     -----
     UserWarning
         If ``t_final <= transient``: the steady-state metrics are ``None``.
+
+    Examples
+    --------
+    Four runs of BPIDGSMC, each with its own stream of the gaussian disturbance:
+
+    >>> from gyroctl.batch import simulate_batch
+    >>> from gyroctl.simulation import SimulationSettings
+    >>> result = simulate_batch("bpidgsmc", 4, settings=SimulationSettings(t_final=2.0))
+    >>> len(result), bool(result.diverged.any())
+    (4, False)
+    >>> rms = result.metric("rms_error")  # one row per run, one column per axis
+    >>> rms.shape, bool(rms[0, 0] != rms[1, 0])
+    ((4, 2), True)
     """
     if isinstance(n_runs, bool) or not isinstance(n_runs, int | np.integer) or n_runs < 1:
         raise ParameterError("n_runs", n_runs, "be an integer >= 1")

@@ -52,7 +52,7 @@ __all__ = [
 class Config:
     """A validated configuration.
 
-    Attributes
+    Parameters
     ----------
     resolved : dict
         The complete configuration, every key present (defaults filled in), nested as
@@ -100,14 +100,36 @@ class Config:
                            f"must {exc.reason}")
 
     def table(self, name: str) -> dict:
-        """The resolved values of table ``name`` (a dotted name), vectors as lists."""
+        """The resolved values of table ``name`` (a dotted name), vectors as lists.
+
+        Parameters
+        ----------
+        name : str
+            The dotted table name (``"lmi.map"``).
+
+        Returns
+        -------
+        dict
+            Key -> value, without the nested tables.
+        """
         node = self.resolved
         for part in name.split("."):
             node = node[part]
         return {k: v for k, v in node.items() if not isinstance(v, dict)}
 
     def given_values(self, name: str) -> dict:
-        """The values that the file sets in table ``name`` (the others are defaults)."""
+        """The values that the file sets in table ``name`` (the others are defaults).
+
+        Parameters
+        ----------
+        name : str
+            The dotted table name (``"controller"``).
+
+        Returns
+        -------
+        dict
+            Key -> value of the keys the file sets.
+        """
         values = self.table(name)
         return {k: v for k, v in values.items() if f"{name}.{k}" in self.given}
 
@@ -313,6 +335,29 @@ def load_config(path: str | Path | None = None, *, kinds: Iterable[str] | None =
     ------
     ConfigError
         If the file cannot be read, is not valid TOML, or does not fit the specs.
+
+    Examples
+    --------
+    >>> import pathlib
+    >>> import tempfile
+    >>> from gyroctl.config import load_config
+    >>> load_config().table("controller")["kind"]  # no file: the defaults
+    'nbpidgsmfc'
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> path = pathlib.Path(folder.name) / "run.toml"
+    >>> _ = path.write_text('[controller]\\nkind = "bpidgsmc"\\nrho = 50.0\\n')
+    >>> cfg = load_config(path)
+    >>> cfg.table("controller")["rho"], sorted(cfg.given)
+    (50.0, ['controller.kind', 'controller.rho'])
+
+    A key the kind does not use is an error, not silently ignored:
+
+    >>> _ = path.write_text('[controller]\\nkind = "bpidgsmc"\\ngamma = 5.0\\n')
+    >>> load_config(path)
+    Traceback (most recent call last):
+    ...
+    gyroctl.errors.ConfigError: ...controller.gamma: not used by controller kind bpidgsmc...
+    >>> folder.cleanup()
     """
     if path is None:
         return parse_config({}, kinds=kinds)

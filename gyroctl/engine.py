@@ -141,7 +141,7 @@ def _run_kernel(law, plant, x0, xc0, p, ref, dist, steps_per_sample, h, n_steps,
 class EngineRun:
     """Raw arrays of one engine run (see :func:`run_loop`).
 
-    Attributes
+    Parameters
     ----------
     t : numpy.ndarray
         Times ``k h`` [-], ``k = 0 .. n`` (shorter than asked if the run diverged).

@@ -582,7 +582,7 @@ def verdict(checks: Sequence[CheckResult]) -> str:
 class GainReport:
     """The checks for one configuration.
 
-    Attributes
+    Parameters
     ----------
     checks : list of CheckResult
         In :func:`check_names` order.
@@ -638,7 +638,7 @@ def run_checks(config, *, solvers: Sequence[str] = SOLVERS) -> GainReport:
 class GainMap:
     """The checks over a grid of two gains.
 
-    Attributes
+    Parameters
     ----------
     x_gain, y_gain : str
         The ``[controller]`` keys varied.

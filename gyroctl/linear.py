@@ -135,7 +135,18 @@ class GridSettings:
                                  f"be > omega_min = {self.omega_min!r}")
 
     def grid(self, *sources) -> np.ndarray:
-        """The grid for these settings; see :func:`frequency_grid`."""
+        """The grid for these settings; see :func:`frequency_grid`.
+
+        Parameters
+        ----------
+        *sources : control.LTI or array_like of complex
+            Systems (their poles are used) or poles [rad per time unit].
+
+        Returns
+        -------
+        numpy.ndarray
+            Sorted frequencies [rad per time unit].
+        """
         return frequency_grid(*sources, **self.as_kwargs())
 
     def as_kwargs(self) -> dict:
@@ -360,7 +371,7 @@ def pole_migration(
 class PlantAnalysis:
     """Frequency-domain figures of the gyroscope's ``u -> q`` block.
 
-    Attributes
+    Parameters
     ----------
     system : control.StateSpace
         The 2x2 ``u -> q`` block (:func:`plant_io`).
@@ -529,7 +540,7 @@ def linear_controller(
 class LinearLoop:
     """A linearised closed loop: nominal-model controller around a (perturbed) plant.
 
-    Attributes
+    Parameters
     ----------
     design : ControllerDesign
         The controller design (its ``model`` is the nominal plant).
@@ -715,7 +726,7 @@ def siso_margins(loop, omega) -> dict:
 class DiskMargin:
     """Balanced (skew 0) disk margin of a loop, with its frequency dependence.
 
-    Attributes
+    Parameters
     ----------
     alpha : float
         Disk margin ``alpha`` = least ``1 / mu(S - I/2)`` over frequency [-].
@@ -810,7 +821,7 @@ def _bandwidth(omega, sigma_s) -> float | None:
 class LoopAnalysis:
     """Stability, margins and norms of a :class:`LinearLoop`.
 
-    Attributes
+    Parameters
     ----------
     loop : LinearLoop
         The loop analysed.

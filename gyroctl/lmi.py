@@ -54,7 +54,7 @@ STATUSES = ("feasible", "infeasible", "unverified", "solver_error", "not_applica
 class CheckResult:
     """The outcome of one LMI check.
 
-    Attributes
+    Parameters
     ----------
     name : str
         The check's name.

@@ -144,35 +144,123 @@ class Scales:
         return self.mass * self.omega0**2 * self.q0
 
     def time_to_seconds(self, t):
-        """Convert dimensionless time ``t*`` [-] to seconds [s]."""
+        """Convert dimensionless time ``t*`` [-] to seconds [s].
+
+        Parameters
+        ----------
+        t : float or array_like
+            Dimensionless time ``t*`` [-].
+
+        Returns
+        -------
+        numpy.ndarray
+            Time [s].
+        """
         return np.asarray(t, dtype=float) / self.omega0
 
     def seconds_to_time(self, t_s):
-        """Convert time in seconds [s] to dimensionless time ``t* = omega0 t`` [-]."""
+        """Convert time in seconds [s] to dimensionless time ``t* = omega0 t`` [-].
+
+        Parameters
+        ----------
+        t_s : float or array_like
+            Time [s].
+
+        Returns
+        -------
+        numpy.ndarray
+            Dimensionless time [-].
+        """
         return np.asarray(t_s, dtype=float) * self.omega0
 
     def length_to_metres(self, q):
-        """Convert a dimensionless position ``q / q0`` [-] to metres [m]."""
+        """Convert a dimensionless position ``q / q0`` [-] to metres [m].
+
+        Parameters
+        ----------
+        q : float or array_like
+            Dimensionless position ``q / q0`` [-].
+
+        Returns
+        -------
+        numpy.ndarray
+            Position [m].
+        """
         return np.asarray(q, dtype=float) * self.q0
 
     def metres_to_length(self, q_m):
-        """Convert a position in metres [m] to the dimensionless ``q / q0`` [-]."""
+        """Convert a position in metres [m] to the dimensionless ``q / q0`` [-].
+
+        Parameters
+        ----------
+        q_m : float or array_like
+            Position [m].
+
+        Returns
+        -------
+        numpy.ndarray
+            Dimensionless position [-].
+        """
         return np.asarray(q_m, dtype=float) / self.q0
 
     def force_to_newtons(self, u):
-        """Convert a dimensionless force ``u / (m omega0**2 q0)`` [-] to newtons [N]."""
+        """Convert a dimensionless force ``u / (m omega0**2 q0)`` [-] to newtons [N].
+
+        Parameters
+        ----------
+        u : float or array_like
+            Dimensionless force [-].
+
+        Returns
+        -------
+        numpy.ndarray
+            Force [N].
+        """
         return np.asarray(u, dtype=float) * self.force_unit_n
 
     def newtons_to_force(self, u_n):
-        """Convert a force in newtons [N] to the dimensionless ``u / (m omega0**2 q0)``."""
+        """Convert a force in newtons [N] to the dimensionless ``u / (m omega0**2 q0)``.
+
+        Parameters
+        ----------
+        u_n : float or array_like
+            Force [N].
+
+        Returns
+        -------
+        numpy.ndarray
+            Dimensionless force [-].
+        """
         return np.asarray(u_n, dtype=float) / self.force_unit_n
 
     def frequency_to_hz(self, omega):
-        """Convert a dimensionless angular frequency [rad per ``t*`` unit] to hertz [Hz]."""
+        """Convert a dimensionless angular frequency [rad per ``t*`` unit] to hertz [Hz].
+
+        Parameters
+        ----------
+        omega : float or array_like
+            Dimensionless angular frequency [rad per ``t*`` unit].
+
+        Returns
+        -------
+        numpy.ndarray
+            Frequency [Hz].
+        """
         return np.asarray(omega, dtype=float) * self.omega0 / (2.0 * math.pi)
 
     def hz_to_frequency(self, f_hz):
-        """Convert a frequency in hertz [Hz] to dimensionless rad per ``t*`` unit."""
+        """Convert a frequency in hertz [Hz] to dimensionless rad per ``t*`` unit.
+
+        Parameters
+        ----------
+        f_hz : float or array_like
+            Frequency [Hz].
+
+        Returns
+        -------
+        numpy.ndarray
+            Dimensionless angular frequency [rad per ``t*`` unit].
+        """
         return np.asarray(f_hz, dtype=float) * (2.0 * math.pi) / self.omega0
 
 
@@ -260,7 +348,17 @@ class DimensionlessParameters:
         return {name: getattr(self, name) for name in DIMENSIONLESS_FIELDS}
 
     def replace(self, **changes) -> DimensionlessParameters:
-        """A copy with some fields changed (validated again)."""
+        """A copy with some fields changed (validated again).
+
+        Parameters
+        ----------
+        **changes
+            New values of fields, by name (:data:`DIMENSIONLESS_FIELDS`, ``scales``).
+
+        Returns
+        -------
+        DimensionlessParameters
+        """
         return dataclasses.replace(self, **changes)
 
     def to_physical(self, scales: Scales | None = None) -> PhysicalParameters:
@@ -320,7 +418,7 @@ class PhysicalParameters:
         Reference length [m].
     omega0 : float
         Reference frequency [rad/s]. The paper says 1000 Hz, but its printed
-        dimensionless values need ``omega0 = 1000 rad/s`` (``paper-notes.md`` item 2).
+        dimensionless values need ``omega0 = 1000 rad/s`` (docs, "Theory", Section 1).
 
     Raises
     ------
@@ -369,7 +467,17 @@ class PhysicalParameters:
         return {name: getattr(self, name) for name in PHYSICAL_FIELDS}
 
     def replace(self, **changes) -> PhysicalParameters:
-        """A copy with some fields changed (validated again)."""
+        """A copy with some fields changed (validated again).
+
+        Parameters
+        ----------
+        **changes
+            New values of fields, by name (:data:`PHYSICAL_FIELDS`).
+
+        Returns
+        -------
+        PhysicalParameters
+        """
         return dataclasses.replace(self, **changes)
 
     def to_dimensionless(self) -> DimensionlessParameters:
@@ -434,7 +542,7 @@ PAPER_PARAMETERS = PhysicalParameters(
 """The gyroscope of Sec. IV of Chu, Fei and Hou, "Adaptive Neural Backstepping PID
 Global Sliding Mode Fuzzy Control of MEMS Gyroscope", IEEE Access 7 (2019),
 doi:10.1109/ACCESS.2019.2905927. ``omega0`` is 1000 rad/s, not the printed 1000 Hz:
-only rad/s reproduces the printed dimensionless values (``paper-notes.md`` item 2)."""
+only rad/s reproduces the printed dimensionless values (docs, "Theory", Section 1)."""
 
 PAPER_DIMENSIONLESS = PAPER_PARAMETERS.to_dimensionless()
 """The dimensionless form of :data:`PAPER_PARAMETERS`: 355.3, 532.9, 70.99, 0.01, 0.01,

@@ -196,7 +196,7 @@ def gyroscope_nlsys(
 class Mode:
     """One vibration mode of the gyroscope.
 
-    Attributes
+    Parameters
     ----------
     name : str
         ``"drive"`` (shape dominated by x) or ``"sense"`` (by y).
@@ -244,7 +244,7 @@ class ModalAnalysis(Mapping):
     :class:`Mode`: ``modes["drive"]``, ``list(modes)``, ``modes.items()`` work as on a
     dict.
 
-    Attributes
+    Parameters
     ----------
     modes : tuple of Mode
         ``(drive, sense)``.
@@ -344,6 +344,20 @@ def modal_analysis(
     the one dominated by y. When the shapes do not decide (both dominated by the same
     axis, or within ``shape_tolerance`` of an even split), the modes are named by
     ascending natural frequency: ``drive`` is the lower.
+
+    Examples
+    --------
+    The paper's gyroscope: its natural frequencies are close to the square roots of
+    the eigenvalues of the stiffness matrix (18.18 and 23.62), and ``Q ~ 2000``.
+
+    >>> from gyroctl.plant import modal_analysis
+    >>> modes = modal_analysis()
+    >>> list(modes), modes.named_by
+    (['drive', 'sense'], 'shape')
+    >>> round(modes["drive"].natural_frequency, 2), round(modes["sense"].natural_frequency, 2)
+    (18.18, 23.62)
+    >>> round(modes["drive"].quality_factor)
+    2077
     """
     p = as_dimensionless(params)
     wz = p.omega_z if omega_z is None else float(omega_z)

@@ -83,7 +83,17 @@ class Scenario:
         return cls(plant, design, reference, disturbance, settings)
 
     def replace(self, **changes) -> Scenario:
-        """A copy with some fields changed."""
+        """A copy with some fields changed.
+
+        Parameters
+        ----------
+        **changes
+            New values of fields, by name (``plant``, ``design``, ...).
+
+        Returns
+        -------
+        Scenario
+        """
         return dataclasses.replace(self, **changes)
 
     def simulate(self, design: ControllerDesign | None = None, *, run: int = 0,

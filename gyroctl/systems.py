@@ -353,6 +353,22 @@ def closed_loop(
         controller's. A simulation with :func:`control.input_output_response` starts
         from ``X0 = [x0, controller.initial_state]`` (not zero: the fuzzy parameters
         start at ``theta0``) and needs ``U`` to carry ``omega_z``.
+
+    Examples
+    --------
+    >>> import control
+    >>> import numpy as np
+    >>> from gyroctl import ControllerDesign
+    >>> from gyroctl.systems import closed_loop
+    >>> loop = closed_loop(ControllerDesign(kind="bpidgsmc", boundary_layer=1.0))
+    >>> loop.input_labels
+    ['d[0]', 'd[1]', 'omega_z']
+    >>> loop.nstates  # the plant's 4, then BPIDGSMC's two integrals (zero at t = 0)
+    6
+    >>> t = np.linspace(0.0, 0.5, 51)
+    >>> resp = control.input_output_response(loop, t, U=[0.0, 0.0, 0.1], X0=np.zeros(6))
+    >>> resp.outputs.shape  # q, dq, qd, dqd, ddqd, u and s, gamma_hat, u_sw: 2 each
+    (18, 51)
     """
     reference = reference or Reference()
     plant = as_dimensionless(plant)

@@ -175,7 +175,18 @@ class UncertainBox:
         return b[:, 0] + (b[:, 1] - b[:, 0]) * rng.random((int(count), len(b)))
 
     def parameters(self, point) -> DimensionlessParameters:
-        """The gyroscope at a point of the box (columns as :attr:`names`)."""
+        """The gyroscope at a point of the box (columns as :attr:`names`).
+
+        Parameters
+        ----------
+        point : sequence of 7 floats
+            The dimensionless entries, in the order of :attr:`names` [-].
+
+        Returns
+        -------
+        DimensionlessParameters
+            With the nominal model's scales.
+        """
         values = dict(zip(self.names, (float(v) for v in point), strict=True))
         return DimensionlessParameters(**values, scales=self.nominal.scales)
 
@@ -193,7 +204,7 @@ class UncertainBox:
 class UncertaintyResult:
     """Poles, disk margins and norms of each loop over the samples of a box.
 
-    Attributes
+    Parameters
     ----------
     box : UncertainBox
         The box.
@@ -239,7 +250,18 @@ class UncertaintyResult:
         return bool(all(s.all() for s in self.stable.values()))
 
     def spectral_abscissa(self, kind: str) -> np.ndarray:
-        """Largest real part of the closed-loop poles per sample [rad per time unit]."""
+        """Largest real part of the closed-loop poles per sample [rad per time unit].
+
+        Parameters
+        ----------
+        kind : str
+            The loop (a controller kind of :attr:`kinds`).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(N,)``, one per sample [rad per time unit].
+        """
         return self.poles[kind].real.max(axis=1)
 
     def worst_case(self) -> dict:

@@ -37,6 +37,7 @@ def _walk(obj):
         yield obj
 
 
+@pytest.mark.slow
 def test_analyze_writes_figures_json_and_samples(run_cli, tmp_path):
     cfg = tmp_path / "fast.toml"
     cfg.write_text(FAST)

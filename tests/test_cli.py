@@ -97,6 +97,7 @@ def test_missing_config_file_exits_2(run_cli):
     assert "does-not-exist.toml" in proc.stderr and "no such file" in proc.stderr
 
 
+@pytest.mark.slow
 def test_bad_arguments_exit_2_with_one_line(run_cli):
     proc = run_cli("model", "--bogus")
     assert proc.returncode == 2
@@ -106,6 +107,7 @@ def test_bad_arguments_exit_2_with_one_line(run_cli):
     assert proc.returncode == 2
 
 
+@pytest.mark.slow
 def test_config_command_output_is_a_valid_config(run_cli, tmp_path):
     proc = run_cli("config")
     assert proc.returncode == 0
@@ -163,6 +165,7 @@ def test_simulate_divergence_exits_1_and_keeps_the_run(run_cli, tmp_path):
     assert (tmp_path / "out" / "trajectory.csv").exists()
 
 
+@pytest.mark.slow
 def test_simulate_refuses_non_empty_out_and_bad_values(run_cli, tmp_path):
     (tmp_path / "busy").mkdir()
     (tmp_path / "busy" / "keep").write_text("x")
@@ -180,6 +183,7 @@ def test_simulate_refuses_non_empty_out_and_bad_values(run_cli, tmp_path):
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.slow
 def test_reproduce_writes_the_figures_metrics_and_report(run_cli, tmp_path):
     proc = run_cli("reproduce", "--out", "rep")
     assert proc.returncode == 0, proc.stderr
@@ -210,6 +214,7 @@ def test_simulate_si_metrics_are_null_without_physical_scales(run_cli, tmp_path)
     assert metrics["rms_error"] is not None
 
 
+@pytest.mark.slow
 def test_out_must_name_a_folder_and_huge_runs_are_refused(run_cli, tmp_path):
     proc = run_cli("simulate", "--out", ".")
     assert proc.returncode == 2 and "not the current folder" in proc.stderr

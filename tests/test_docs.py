@@ -5,11 +5,13 @@ import os
 import subprocess
 import sys
 
+import pytest
 from conftest import ROOT
 
 import gyroctl
 
 
+@pytest.mark.docs
 def test_docs_build_strict_and_execute_tutorials(tmp_path):
     # -W: any warning fails; myst-nb is configured to fail on any cell error.
     env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
@@ -35,3 +37,21 @@ def test_every_public_callable_has_a_numpydoc_docstring():
         if not doc or (inspect.isfunction(obj) and has_params and "Parameters\n---" not in doc):
             missing.append(name)
     assert missing == []
+
+
+def test_the_repository_stands_on_its_own():
+    # No tracked file outside .ci/ cites the team's notes beside the repository. The
+    # patterns are built from parts so that this file does not match itself.
+    patterns = ("paper" + "-notes", ".." + "/shared")
+    files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True,
+                           check=True).stdout.split()
+    hits = []
+    for name in files:
+        if name.startswith(".ci/"):
+            continue
+        try:
+            text = (ROOT / name).read_text(encoding="utf-8")
+        except (UnicodeDecodeError, FileNotFoundError):
+            continue
+        hits += [f"{name}: {p}" for p in patterns if p in text]
+    assert hits == []

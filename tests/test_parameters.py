@@ -33,7 +33,7 @@ def test_paper_set_reproduces_printed_dimensionless_values(name, printed, decima
 
 
 def test_omega0_in_hz_would_not_reproduce_the_paper():
-    # paper-notes.md item 2: with omega0 = 2*pi*1000 rad/s, omega_x^2 would be
+    # docs/theory.md Section 1: with omega0 = 2*pi*1000 rad/s, omega_x^2 would be
     # 63.955 / (1.8e-7 * (2000 pi)^2) = 9.0, not 355.3.
     wrong = PAPER_PARAMETERS.replace(omega0=2 * math.pi * 1000).to_dimensionless()
     assert wrong.omega_x_sq == pytest.approx(9.0, abs=0.01)

@@ -113,7 +113,7 @@ def test_modes_against_characteristic_polynomial():
     modal = modal_analysis()
     got = sorted(m.natural_frequency for m in modal.modes)
     np.testing.assert_allclose(got, wn, rtol=1e-8)
-    # paper-notes.md item 3: modes near 18 and 24, damping ratio about 2e-4, Q about 2000.
+    # docs/theory.md Section 1: modes near 18 and 24, damping ratio about 2e-4, Q about 2000.
     assert 17 < got[0] < 19 and 23 < got[1] < 25
     for m in modal.modes:
         assert 1.5e-4 < m.damping_ratio < 3e-4

@@ -143,7 +143,17 @@ class Controller:
         return Layout(((what, size),)).check(vector, what)
 
     def replace(self, **changes) -> Controller:
-        """A copy with some fields changed."""
+        """A copy with some fields changed.
+
+        Parameters
+        ----------
+        **changes
+            New values of fields, by name.
+
+        Returns
+        -------
+        Controller
+        """
         return dataclasses.replace(self, **changes)
 
 
@@ -204,7 +214,17 @@ class ControllerDesign:
         return self.implementation.switching == "fuzzy"
 
     def uses(self, key: str) -> bool:
-        """Whether the kind uses the ``[controller]`` key ``key``."""
+        """Whether the kind uses the ``[controller]`` key ``key``.
+
+        Parameters
+        ----------
+        key : str
+            A ``[controller]`` key (``"rho"``).
+
+        Returns
+        -------
+        bool
+        """
         return key in self.implementation.keys
 
     def state_names(self) -> tuple[str, ...]:

@@ -51,20 +51,60 @@ class Layout:
         return hash(self.blocks)
 
     def offset(self, name: str) -> int:
-        """Index of the first entry of block ``name``."""
+        """Index of the first entry of block ``name``.
+
+        Parameters
+        ----------
+        name : str
+            The block's name.
+
+        Returns
+        -------
+        int
+        """
         return self._offsets[name]
 
     def width(self, name: str) -> int:
-        """Number of entries of block ``name``."""
+        """Number of entries of block ``name``.
+
+        Parameters
+        ----------
+        name : str
+            The block's name.
+
+        Returns
+        -------
+        int
+        """
         return dict(self.blocks)[name]
 
     def slice(self, name: str) -> slice:
-        """The entries of block ``name``."""
+        """The entries of block ``name``.
+
+        Parameters
+        ----------
+        name : str
+            The block's name.
+
+        Returns
+        -------
+        slice
+        """
         start = self._offsets[name]
         return slice(start, start + self.width(name))
 
     def extended(self, *blocks: tuple[str, int]) -> Layout:
-        """This layout with more blocks at the end."""
+        """This layout with more blocks at the end.
+
+        Parameters
+        ----------
+        *blocks : tuple of (str, int)
+            ``(name, width)`` of each new block.
+
+        Returns
+        -------
+        Layout
+        """
         return Layout((*self.blocks, *blocks))
 
     def signal_names(self) -> tuple[str, ...]:

@@ -114,7 +114,27 @@ _LINEAR_RBF = "RBF weights frozen at W_hat(0) = 0, so Gamma_hat = 0"
 
 @helper
 def surface(t, xc, y, r, p):
-    """Tracking errors, the global term and the sliding surface (17)."""
+    """Tracking errors, the global term and the sliding surface (17).
+
+    Parameters
+    ----------
+    t : float
+        Time [-].
+    xc : numpy.ndarray
+        Controller state; ``xc[0:2]`` are the integrals of ``e1`` [-].
+    y : numpy.ndarray
+        Plant state ``[q0, q1, dq0, dq1]`` [-].
+    r : numpy.ndarray
+        Reference ``[qd0, qd1, dqd0, dqd1, ddqd0, ddqd1]`` [-].
+    p : numpy.ndarray
+        Packed parameters (:data:`PARAMETERS`).
+
+    Returns
+    -------
+    tuple of float
+        ``(e0, e1, de0, de1, f0, f1, s0, s1, e1e2)``: the errors ``e1`` and ``e1'`` per
+        axis, the global term ``f``, the surface ``S`` and the product ``e1' e2``.
+    """
     c1 = p[P_C1]
     gain = c1 + p[P_LAMBDA1]
     decay = math.exp(-p[P_K] * t)
@@ -132,7 +152,20 @@ def surface(t, xc, y, r, p):
 
 @helper
 def fixed_switching(s0, s1, p):
-    """rho S / max(|S|, phi): the hard switching of (21) when phi = 0."""
+    """rho S / max(|S|, phi): the hard switching of (21) when phi = 0.
+
+    Parameters
+    ----------
+    s0, s1 : float
+        The surface ``S`` per axis [surface units].
+    p : numpy.ndarray
+        Packed parameters (``rho``, ``boundary_layer``).
+
+    Returns
+    -------
+    tuple of float
+        ``u_sw`` per axis [force units]; zero at ``S = 0`` with ``phi = 0``.
+    """
     norm = math.sqrt(s0 * s0 + s1 * s1)
     den = max(norm, p[P_PHI])
     if den == 0.0:
@@ -142,7 +175,20 @@ def fixed_switching(s0, s1, p):
 
 @helper
 def model_gamma(y, p):
-    """Gamma(X) = -M q' - K q with the nominal model (Eq. (8))."""
+    """Gamma(X) = -M q' - K q with the nominal model (Eq. (8)).
+
+    Parameters
+    ----------
+    y : numpy.ndarray
+        Plant state ``[q0, q1, dq0, dq1]`` [-].
+    p : numpy.ndarray
+        Packed parameters (the nominal ``model``).
+
+    Returns
+    -------
+    tuple of float
+        ``Gamma_hat`` per axis [force units].
+    """
     m = P_MODEL
     return gyroscope_acceleration(
         y[0], y[1], y[2], y[3], 0.0, 0.0,
@@ -157,6 +203,26 @@ def rbf_estimate(xc, y, r, p, s0, s1, dxc):
     The Gaussian nodes sit on a tensor grid, so each
     ``phi_j = exp(-|z - c_j|^2 / sigma^2)`` is the product of four one-dimensional
     factors: ``4 g`` exponentials per call instead of ``g^4``.
+
+    Parameters
+    ----------
+    xc : numpy.ndarray
+        Controller state (the weights ``w_hat`` at ``p``'s ``xc_w_hat`` offset).
+    y : numpy.ndarray
+        Plant state ``[q0, q1, dq0, dq1]`` [-].
+    r : numpy.ndarray
+        Reference ``[qd0, qd1, dqd0, dqd1, ddqd0, ddqd1]`` [-].
+    p : numpy.ndarray
+        Packed parameters (the RBF block and the RBF axis).
+    s0, s1 : float
+        The surface ``S`` per axis [surface units].
+    dxc : numpy.ndarray
+        State derivative; the weights' derivatives are written into it.
+
+    Returns
+    -------
+    tuple of float
+        ``Gamma_hat`` per axis [force units]; ``(0, 0)`` without a network.
     """
     g = int(p[P_RBF_GRID])
     if g == 0:
@@ -211,6 +277,24 @@ def fuzzy_switching(xc, p, s, axis, dxc):
     The normalised basis is computed with the largest exponent subtracted, so that it
     tends to (1, 0, 0) or (0, 0, 1) far from the centres instead of 0 / 0 when all
     three Gaussians underflow (|S| > about 146 for the paper's memberships).
+
+    Parameters
+    ----------
+    xc : numpy.ndarray
+        Controller state (``theta_hat`` at ``p``'s ``xc_theta_hat`` offset).
+    p : numpy.ndarray
+        Packed parameters (the fuzzy block, ``gamma``).
+    s : float
+        The surface ``S_i`` of this axis [surface units].
+    axis : int
+        The axis ``i`` (0 or 1).
+    dxc : numpy.ndarray
+        State derivative; this axis' ``theta_hat_i'`` is written into it.
+
+    Returns
+    -------
+    float
+        ``h_hat_i(S_i)`` [force units].
     """
     offset = int(p[P_XC_THETA_HAT]) + 3 * axis
     width = p[P_FUZZY_WIDTH]
@@ -241,7 +325,27 @@ def fuzzy_switching(xc, p, s, axis, dxc):
 
 @helper
 def finish(p, r, e0, e1, de0, de1, f0, f1, s0, s1, e1e2, g0, g1, sw0, sw1, dxc, u, out):
-    """The control law with the algebraic loop solved; integrals; outputs."""
+    """The control law with the algebraic loop solved; integrals; outputs.
+
+    Parameters
+    ----------
+    p : numpy.ndarray
+        Packed parameters.
+    r : numpy.ndarray
+        Reference ``[qd0, qd1, dqd0, dqd1, ddqd0, ddqd1]`` [-].
+    e0, e1, de0, de1, f0, f1, s0, s1, e1e2 : float
+        From :func:`surface`.
+    g0, g1 : float
+        The estimate ``Gamma_hat`` per axis [force units].
+    sw0, sw1 : float
+        The switching term ``u_sw`` per axis [force units].
+    dxc : numpy.ndarray
+        State derivative; the integrals' derivatives ``e1`` are written into it.
+    u : numpy.ndarray
+        The control force (2) [force units], written.
+    out : numpy.ndarray
+        The outputs :data:`OUTPUT_NAMES`, written.
+    """
     gain = p[P_C1] + p[P_LAMBDA1]
     l2 = p[P_LAMBDA2]
     k = p[P_K]
@@ -405,23 +509,71 @@ class PaperKind(ControllerKind):
                          linearisation=text)
 
     def n_features(self, design) -> int:
-        """Number of RBF features ``L`` (nodes, plus 4 linear features if enabled)."""
+        """Number of RBF features ``L`` (nodes, plus 4 linear features if enabled).
+
+        Parameters
+        ----------
+        design : ControllerDesign
+            The gains.
+
+        Returns
+        -------
+        int
+            ``rbf_grid**4`` (plus 4), 0 for a kind without RBF.
+        """
         if self.estimate != "rbf":
             return 0
         return design.rbf_grid**4 + (4 if design.rbf_linear else 0)
 
     def state_layout(self, design) -> Layout:
-        """``int_e`` (2), ``w_hat`` (``2 L``), ``theta_hat`` (6), as the kind has them."""
+        """``int_e`` (2), ``w_hat`` (``2 L``), ``theta_hat`` (6), as the kind has them.
+
+        Parameters
+        ----------
+        design : ControllerDesign
+            The gains.
+
+        Returns
+        -------
+        Layout
+        """
         return Layout((("int_e", 2), ("w_hat", 2 * self.n_features(design)),
                        ("theta_hat", 6 if self.switching == "fuzzy" else 0)))
 
     def parameter_layout(self, design) -> Layout:
-        """:data:`PARAMETERS` and the RBF axis (``rbf_grid`` values, none without RBF)."""
+        """:data:`PARAMETERS` and the RBF axis (``rbf_grid`` values, none without RBF).
+
+        Parameters
+        ----------
+        design : ControllerDesign
+            The gains.
+
+        Returns
+        -------
+        Layout
+        """
         grid = _rbf_axis(design.rbf_grid).size if self.estimate == "rbf" else 0
         return PARAMETERS.extended(("rbf_axis", grid))
 
     def pack(self, design, *, nominal, x0, r0) -> np.ndarray:
-        """The packed ``p``; ``f0`` puts ``x0`` on the surface (:func:`global_offset`)."""
+        """The packed ``p``; ``f0`` puts ``x0`` on the surface (:func:`global_offset`).
+
+        Parameters
+        ----------
+        design : ControllerDesign
+            The gains.
+        nominal : DimensionlessParameters
+            The nominal model the controller uses.
+        x0 : numpy.ndarray
+            Initial plant state [-].
+        r0 : numpy.ndarray
+            Reference at ``t = 0`` (``qd, dqd, ddqd``) [-].
+
+        Returns
+        -------
+        numpy.ndarray
+            Of length ``parameter_layout(design).size``.
+        """
         state = self.state_layout(design)
         rbf = self.estimate == "rbf"
         values = {
@@ -442,7 +594,18 @@ class PaperKind(ControllerKind):
         return self.parameter_layout(design).pack(values)
 
     def initial_state(self, design) -> np.ndarray:
-        """Zero integrals, ``W_hat(0) = 0``, ``theta_hat(0) = theta0`` on each axis."""
+        """Zero integrals, ``W_hat(0) = 0``, ``theta_hat(0) = theta0`` on each axis.
+
+        Parameters
+        ----------
+        design : ControllerDesign
+            The gains.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``xc(0)`` [-].
+        """
         state = self.state_layout(design)
         xc = np.zeros(state.size)
         if self.switching == "fuzzy":
@@ -450,7 +613,25 @@ class PaperKind(ControllerKind):
         return xc
 
     def linear_controller(self, design, nominal, boundary_layer):
-        """The law linearised about a zero reference (see :mod:`gyroctl.linear`)."""
+        """The law linearised about a zero reference (see :mod:`gyroctl.linear`).
+
+        Parameters
+        ----------
+        design : ControllerDesign
+            The gains.
+        nominal : DimensionlessParameters
+            The nominal model (BPIDGSMC's feedforward; the RBF kinds start at
+            ``W_hat(0) = 0`` and do not use it).
+        boundary_layer : float
+            Width ``phi`` of the linearised switching term ``rho S / phi``
+            [surface units].
+
+        Returns
+        -------
+        tuple
+            ``(A, B, C, D, state_names)``: inputs ``q[0], q[1], dq[0], dq[1]``, outputs
+            ``u[0], u[1]``, states the two integrals of ``e1``.
+        """
         kappa = switching_slope(design, boundary_layer)
         g = design.c1 + design.lambda1
         l2 = design.lambda2

@@ -78,11 +78,31 @@ class ControllerKind(abc.ABC):
 
     @abc.abstractmethod
     def parameter_layout(self, design) -> Layout:
-        """Layout of the packed parameter vector ``p`` for ``design``."""
+        """Layout of the packed parameter vector ``p`` for ``design``.
+
+        Parameters
+        ----------
+        design : ControllerDesign
+            The gains (the sizes of some blocks depend on them, ``rbf_grid`` say).
+
+        Returns
+        -------
+        Layout
+        """
 
     @abc.abstractmethod
     def state_layout(self, design) -> Layout:
-        """Layout of the controller state ``xc`` for ``design``."""
+        """Layout of the controller state ``xc`` for ``design``.
+
+        Parameters
+        ----------
+        design : ControllerDesign
+            The gains.
+
+        Returns
+        -------
+        Layout
+        """
 
     @abc.abstractmethod
     def pack(self, design, *, nominal, x0, r0) -> np.ndarray:
@@ -106,7 +126,18 @@ class ControllerKind(abc.ABC):
         """
 
     def initial_state(self, design) -> np.ndarray:
-        """Initial controller state ``xc(0)`` (default: zeros)."""
+        """Initial controller state ``xc(0)`` (default: zeros).
+
+        Parameters
+        ----------
+        design : ControllerDesign
+            The gains.
+
+        Returns
+        -------
+        numpy.ndarray
+            Of length ``state_layout(design).size`` [-].
+        """
         return np.zeros(self.state_layout(design).size)
 
     def linear_controller(self, design, nominal, boundary_layer):
@@ -114,6 +145,21 @@ class ControllerKind(abc.ABC):
 
         Inputs ``q[0], q[1], dq[0], dq[1]``, outputs ``u[0], u[1]``. ``None`` when the
         kind has no linearisation.
+
+        Parameters
+        ----------
+        design : ControllerDesign
+            The gains.
+        nominal : DimensionlessParameters
+            The nominal model the controller uses.
+        boundary_layer : float
+            Width ``phi`` of the linearised switching term ``rho S / phi``
+            [surface units].
+
+        Returns
+        -------
+        tuple or None
+            ``(A, B, C, D, state_names)``: four numpy arrays and a tuple of str.
         """
         return None
 
@@ -124,7 +170,17 @@ def kinds() -> tuple[str, ...]:
 
 
 def label(kind: str) -> str:
-    """The display name of a kind (``"BPIDGSMC"``); the kind itself if unknown."""
+    """The display name of a kind (``"BPIDGSMC"``); the kind itself if unknown.
+
+    Parameters
+    ----------
+    kind : str
+        The kind (``"bpidgsmc"``).
+
+    Returns
+    -------
+    str
+    """
     variants = SPEC.selectors["controller.kind"].variants
     return variants[kind].label if kind in variants else kind
 

@@ -48,17 +48,52 @@ TYPES = ("float", "int", "bool", "str", "vector")
 # -- checks: each returns None for a valid value or the reason, phrased to follow "must" --
 
 def positive(value) -> str | None:
-    """Check: the value must be > 0."""
+    """Check: the value must be > 0.
+
+    Parameters
+    ----------
+    value : float
+        The value to check.
+
+    Returns
+    -------
+    str or None
+        ``None`` if it passes, else the reason (to follow "must").
+    """
     return None if value > 0 else "be > 0"
 
 
 def non_negative(value) -> str | None:
-    """Check: the value must be >= 0."""
+    """Check: the value must be >= 0.
+
+    Parameters
+    ----------
+    value : float
+        The value to check.
+
+    Returns
+    -------
+    str or None
+        ``None`` if it passes, else the reason (to follow "must").
+    """
     return None if value >= 0 else "be >= 0"
 
 
 def between(low, high, *, upper_open: bool = False) -> Callable[[Any], str | None]:
-    """Check factory: ``low <= value <= high`` (or ``< high`` with ``upper_open``)."""
+    """Check factory: ``low <= value <= high`` (or ``< high`` with ``upper_open``).
+
+    Parameters
+    ----------
+    low, high : float
+        The bounds.
+    upper_open : bool, optional
+        Exclude ``high`` (default ``False``).
+
+    Returns
+    -------
+    callable
+        The check: ``check(value)`` returns ``None`` or the reason.
+    """
     def check(value):
         inside = low <= value < high if upper_open else low <= value <= high
         return None if inside else (f"be >= {low:g} and < {high:g}" if upper_open
@@ -68,7 +103,18 @@ def between(low, high, *, upper_open: bool = False) -> Callable[[Any], str | Non
 
 
 def at_least(low) -> Callable[[Any], str | None]:
-    """Check factory: ``value >= low``."""
+    """Check factory: ``value >= low``.
+
+    Parameters
+    ----------
+    low : float
+        The lower bound.
+
+    Returns
+    -------
+    callable
+        The check: ``check(value)`` returns ``None`` or the reason.
+    """
     def check(value):
         return None if value >= low else f"be >= {low:g}"
     return check
@@ -209,7 +255,17 @@ class Param:
         return out
 
     def to_config(self, value):
-        """A normalised value as written in TOML and JSON (vectors as lists)."""
+        """A normalised value as written in TOML and JSON (vectors as lists).
+
+        Parameters
+        ----------
+        value : object
+            A value returned by :meth:`coerce`.
+
+        Returns
+        -------
+        object
+        """
         return list(value) if self.type == "vector" else value
 
 
@@ -250,7 +306,22 @@ class Table:
         return tuple(p.name for p in self.params)
 
     def param(self, name: str) -> Param:
-        """The :class:`Param` called ``name``."""
+        """The :class:`Param` called ``name``.
+
+        Parameters
+        ----------
+        name : str
+            The key (``"rho"``).
+
+        Returns
+        -------
+        Param
+
+        Raises
+        ------
+        KeyError
+            If the table has no such key.
+        """
         for p in self.params:
             if p.name == name:
                 return p
@@ -302,6 +373,13 @@ class Selector:
     A key that some variant lists in :attr:`Variant.uses` depends on the selector: it
     applies only where an active variant uses it. A key that no variant lists does not
     depend on this selector.
+
+    Parameters
+    ----------
+    key : str
+        The dotted selector key (``"controller.kind"``).
+    variants : dict of str to Variant, optional
+        Its variants by name, in registration order.
     """
 
     key: str
@@ -313,13 +391,36 @@ class Selector:
         return tuple(self.variants)
 
     def users(self, dotted: str) -> tuple[str, ...] | None:
-        """The variants that use ``dotted``, or ``None`` if none refers to it."""
+        """The variants that use ``dotted``, or ``None`` if none refers to it.
+
+        Parameters
+        ----------
+        dotted : str
+            A dotted key (``"controller.rho"``).
+
+        Returns
+        -------
+        tuple of str or None
+        """
         users = tuple(v.name for v in self.variants.values() if dotted in v.uses)
         return users or None
 
 
 class Spec:
-    """Every table and selector: the one source of truth of gyroctl's tunables."""
+    """Every table and selector: the one source of truth of gyroctl's tunables.
+
+    Parameters
+    ----------
+    tables : iterable of Table
+        The config tables, in the order ``gyroctl config`` prints them.
+    selectors : iterable of Selector
+        The selectors; every key their variants use must be in ``tables``.
+
+    Raises
+    ------
+    TypeError
+        If a variant uses an unknown key.
+    """
 
     def __init__(self, tables: Iterable[Table], selectors: Iterable[Selector]):
         self.tables: dict[str, Table] = {t.name: t for t in tables}
@@ -329,18 +430,59 @@ class Spec:
                 self._check_variant(variant)
 
     def table(self, name: str) -> Table:
-        """The :class:`Table` called ``name`` (dotted)."""
+        """The :class:`Table` called ``name`` (dotted).
+
+        Parameters
+        ----------
+        name : str
+            The dotted table name (``"lmi.map"``).
+
+        Returns
+        -------
+        Table
+        """
         return self.tables[name]
 
     def split(self, dotted: str) -> tuple[str, str]:
-        """``"lmi.map.x_gain"`` -> ``("lmi.map", "x_gain")``."""
+        """``"lmi.map.x_gain"`` -> ``("lmi.map", "x_gain")``.
+
+        Parameters
+        ----------
+        dotted : str
+            A dotted key.
+
+        Returns
+        -------
+        tuple of str
+            ``(table, key)``.
+
+        Raises
+        ------
+        KeyError
+            If the table is unknown.
+        """
         table, _, key = dotted.rpartition(".")
         if table not in self.tables:
             raise KeyError(dotted)
         return table, key
 
     def param(self, dotted: str) -> Param:
-        """The :class:`Param` of a dotted key (``"controller.rho"``)."""
+        """The :class:`Param` of a dotted key (``"controller.rho"``).
+
+        Parameters
+        ----------
+        dotted : str
+            A dotted key.
+
+        Returns
+        -------
+        Param
+
+        Raises
+        ------
+        KeyError
+            If the table or the key is unknown.
+        """
         table, key = self.split(dotted)
         return self.tables[table].param(key)
 
@@ -378,11 +520,31 @@ class Spec:
         sel.variants[variant.name] = variant
 
     def unregister(self, selector: str, name: str) -> None:
-        """Remove a variant added by :meth:`register`."""
+        """Remove a variant added by :meth:`register`.
+
+        Parameters
+        ----------
+        selector : str
+            The selector key (``"controller.kind"``).
+        name : str
+            The variant's name.
+        """
         del self.selectors[selector].variants[name]
 
     def variant(self, selector: str, name: str) -> Variant:
-        """The variant ``name`` of ``selector``."""
+        """The variant ``name`` of ``selector``.
+
+        Parameters
+        ----------
+        selector : str
+            The selector key (``"controller.kind"``).
+        name : str
+            The variant's name (``"nbpidgsmfc"``).
+
+        Returns
+        -------
+        Variant
+        """
         return self.selectors[selector].variants[name]
 
     def applies(self, dotted: str, active: dict[str, Iterable[str]]) -> tuple[bool, str, tuple]:
@@ -412,7 +574,20 @@ class Spec:
         return True, "", ()
 
     def unused(self, given: Iterable[str], active: dict[str, Iterable[str]]) -> list[tuple]:
-        """The given keys that have no effect: ``[(dotted, selector, users), ...]``."""
+        """The given keys that have no effect: ``[(dotted, selector, users), ...]``.
+
+        Parameters
+        ----------
+        given : iterable of str
+            Dotted keys set explicitly.
+        active : dict
+            Selector key -> the active variant names (as in :meth:`applies`).
+
+        Returns
+        -------
+        list of tuple
+            For each key without effect, as :meth:`applies` names it.
+        """
         out = []
         for dotted in given:
             ok, sel, users = self.applies(dotted, active)
@@ -540,6 +715,21 @@ def record(spec: Spec, table: str, *, fields: Iterable[str] | None = None,
 
             Fields set before stay set, so a change of the selector to a variant
             that does not use one of them is an error.
+
+            Parameters
+            ----------
+            **changes
+                New values of fields, by name (spec fields and extra fields alike).
+
+            Returns
+            -------
+            object
+                A new instance of the same class.
+
+            Raises
+            ------
+            ParameterError
+                For a name that is not a field, or a value the field rejects.
             """
             known = {f.name for f in dataclasses.fields(self)}
             unknown = sorted(set(changes) - known)

@@ -1,1 +1,1 @@
-"""Layer 7: studies built on the simulation and analysis layers."""
+"""Studies built on the simulation and analysis layers (see the layers in docs/develop.md)."""

@@ -50,7 +50,7 @@ _GRID_KEYS = ("omega_min", "omega_max", "points_per_decade", "resonance_points",
 class AnalysisSettings:
     """What ``[analysis]`` and ``[uncertainty]`` ask for, validated.
 
-    Attributes
+    Parameters
     ----------
     design : ControllerDesign
         The ``[controller]`` gains, applied to each of the three kinds, with the
@@ -126,7 +126,7 @@ class AnalysisSettings:
 class Analysis:
     """Everything ``gyroctl analyze`` computes.
 
-    Attributes
+    Parameters
     ----------
     settings : AnalysisSettings
         What was asked.

@@ -1,6 +1,6 @@
 """The reproduction of Sec. IV of Chu, Fei and Hou (2019): all three controllers on the
 paper's scenario, the paper's Fig. 4-11, the metrics and a report that checks each of
-the paper's claims (``paper-notes.md``, last section).
+the paper's claims (Sec. IV; the docs page "Theory and departures from the paper").
 
 Where a claim does not hold with the paper's values, a second, clearly labelled run
 (``adjusted``) shows what makes it hold, and says what was changed
@@ -67,7 +67,7 @@ CLAIMS = (
     ("theta", "Fig. 11: the fuzzy parameters theta_hat converge to constants",
      "fig11_theta.png",
      "NBPIDGSMFC theta_hat changes by <= 1 % of the fuzzy term's initial reach "
-     "(max |theta0| for the normalised basis) over the last quarter of the run"),
+     "(max abs(theta0) for the normalised basis) over the last quarter of the run"),
 )
 """The paper's claims checked by the report."""
 
@@ -76,7 +76,7 @@ CLAIMS = (
 class Reproduction:
     """The runs of a reproduction and the verdicts on the paper's claims.
 
-    Attributes
+    Parameters
     ----------
     scenario : Scenario
         The scenario (the paper's by default).
