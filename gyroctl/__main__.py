@@ -2,6 +2,6 @@
 
 import sys
 
-from gyroctl.cli import main
+from gyroctl.app.cli import main
 
 sys.exit(main())

@@ -8,8 +8,6 @@ Time axes are dimensionless (``t* = omega0 t``).
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import matplotlib
 
 matplotlib.use("Agg", force=False)
@@ -30,7 +28,6 @@ __all__ = [
     "plot_surfaces",
     "plot_tracking",
     "plot_tracking_errors",
-    "save",
 ]
 
 _AXES = ("x", "y")
@@ -61,28 +58,6 @@ def _compare(responses, signal: str, ylabel: str, title: str):
     axes[0].legend(fontsize=8, loc="upper right")
     axes[-1].set_xlabel("t [dimensionless]")
     return fig
-
-
-def save(fig, path: str | Path, *, dpi: int = 110) -> Path:
-    """Write ``fig`` as PNG and close it.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-        The figure.
-    path : str or pathlib.Path
-        Destination.
-    dpi : int, optional
-        Resolution.
-
-    Returns
-    -------
-    pathlib.Path
-    """
-    path = Path(path)
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    return path
 
 
 def plot_memberships(centres=(-10.0, 0.0, 10.0), width: float = 5.0, *,
@@ -276,7 +251,7 @@ def plot_plant_bode(response, *, title: str = "Gyroscope u -> q (resonance-aware
     ----------
     response : control.FrequencyResponseData
         The plant's response on a resonance-aware grid
-        (:attr:`gyroctl.linear.PlantAnalysis.response`); frequencies in rad per time
+        (:attr:`gyroctl.analysis.PlantAnalysis.response`); frequencies in rad per time
         unit.
     title : str
         Figure title.
@@ -299,10 +274,10 @@ def plot_singular_values(plant, loops, *, title: str = "Singular values"):
 
     Parameters
     ----------
-    plant : gyroctl.linear.PlantAnalysis
+    plant : gyroctl.analysis.PlantAnalysis
         Gives ``omega`` [rad per time unit] and ``singular_values`` [-].
     loops : dict
-        Kind -> :class:`gyroctl.linear.LoopAnalysis`.
+        Kind -> :class:`gyroctl.analysis.LoopAnalysis`.
     title : str
         Figure title.
 
@@ -340,7 +315,7 @@ def plot_disk_margins(loops, *, title: str = "Disk margin (balanced) against fre
     Parameters
     ----------
     loops : dict
-        Kind -> :class:`gyroctl.linear.LoopAnalysis`; an unstable loop has no margin
+        Kind -> :class:`gyroctl.analysis.LoopAnalysis`; an unstable loop has no margin
         and is named in the legend only.
     title : str
         Figure title.
@@ -371,7 +346,7 @@ def plot_pole_migration(migration, *, title: str = "Plant poles against omega_z"
     Parameters
     ----------
     migration : dict
-        From :func:`gyroctl.linear.pole_migration`.
+        From :func:`gyroctl.analysis.pole_migration`.
     title : str
         Figure title.
 
@@ -408,7 +383,7 @@ def plot_margin_distributions(result, *, title: str | None = None):
 
     Parameters
     ----------
-    result : gyroctl.uncertainty.UncertaintyResult
+    result : gyroctl.analysis.uncertainty.UncertaintyResult
         The sampled loops; unstable samples have no margin and are counted in the
         panel titles.
     title : str, optional
@@ -459,7 +434,7 @@ def plot_gain_map(gmap, *, decay_rate: float | None = None,
 
     Parameters
     ----------
-    gmap : gyroctl.gains.GainMap
+    gmap : gyroctl.analysis.GainMap
         The map.
     decay_rate : float, optional
         Required decay rate, drawn as a thick contour [1 per time unit].

@@ -63,7 +63,7 @@ def test_analyze_writes_figures_json_and_samples(run_cli, tmp_path):
     assert set(report["loops"]) == {"bpidgsmc", "nbpidgsmc", "nbpidgsmfc"}
     for kind, loop in report["loops"].items():
         assert loop["stable"] is True, kind
-        # The linearisation is stated (gyroctl.linear.LINEARISATION).
+        # The linearisation is stated (gyroctl.analysis.LINEARISATION).
         assert loop["linearisation"].startswith("regulation about qd = 0")
         for key in ("disk_margin", "disk_gain_margin_db", "disk_phase_margin_deg",
                     "sensitivity_peak", "hinf_d_to_e"):

@@ -2,6 +2,8 @@
 
 import json
 import math
+import subprocess
+import sys
 
 import pytest
 
@@ -223,3 +225,35 @@ def test_out_must_name_a_folder_and_huge_runs_are_refused(run_cli, tmp_path):
     proc = run_cli("simulate", "--config", str(cfg), "--out", "o")
     assert proc.returncode == 2 and "simulation.t_final = 1000000.0" in proc.stderr
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.slow
+def test_the_installed_command_runs_as_a_process(run_process, tmp_path):
+    # The entry point a shell runs: python -m gyroctl (the console script calls the same
+    # main). Exit codes and streams as in-process: 0 and the version on stdout; a bad
+    # value exits 2 with one line on stderr naming the key.
+    proc = run_process("--version")
+    assert proc.returncode == 0 and proc.stdout.startswith("gyroctl ")
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text("[simulation]\nstep = -1.0\n")
+    proc = run_process("simulate", "--config", str(cfg), "--out", "o")
+    assert proc.returncode == 2
+    assert proc.stderr.count("\n") == 1 and "simulation.step = -1.0" in proc.stderr
+
+
+def test_the_library_never_imports_the_application():
+    # Import every library module in a fresh interpreter: gyroctl.app must stay out of
+    # sys.modules (the application imports the library, never the reverse).
+    import pkgutil
+
+    import gyroctl
+
+    names = [m.name for m in pkgutil.walk_packages(gyroctl.__path__, "gyroctl.")
+             if not m.name.startswith("gyroctl.app") and m.name != "gyroctl.__main__"]
+    code = ("import importlib, sys\n"
+            f"for n in {names!r}:\n    importlib.import_module(n)\n"
+            "print(sorted(m for m in sys.modules if m.startswith('gyroctl.app')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, timeout=300)
+    assert out.stdout.strip() == "[]"
+    assert len(names) > 30  # every module of the library was imported

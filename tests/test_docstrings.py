@@ -124,7 +124,7 @@ def test_every_public_callable_documents_exactly_its_parameters():
     # The walk reaches the whole package: the registry, a numba law, a spec record,
     # the front ends (a broken walk would check nothing and pass).
     for name in ("gyroctl.laws.registry.get", "gyroctl.laws.bpidgsmc.bpidgsmc_law",
-                 "gyroctl.laws.design.ControllerDesign", "gyroctl.cli.main",
+                 "gyroctl.laws.design.ControllerDesign", "gyroctl.app.cli.main",
                  "gyroctl.plant.gyroscope_statespace"):
         assert name in objects
     wrong = {name: why for name, obj in objects.items() if (why := _mismatch(obj))}
@@ -164,7 +164,7 @@ ENTRY_POINTS = {
     "gyroctl.batch": ("simulate_batch",),
     "gyroctl.config": ("load_config",),
     "gyroctl.simulation": ("simulate",),
-    "gyroctl.linear": ("linear_loop",),
+    "gyroctl.analysis.linearisation": ("linear_loop",),
     "gyroctl.laws.design": ("ControllerDesign",),
 }
 FLAGS = doctest.NORMALIZE_WHITESPACE | doctest.ELLIPSIS

@@ -6,18 +6,18 @@ import control
 import numpy as np
 import pytest
 
-from gyroctl.cli import main
-from gyroctl.config import load_config
-from gyroctl.gains import (
+from gyroctl.analysis import (
     hinf_bound_check,
+    linear_loop,
     robust_stability_check,
     run_checks,
     surface_decay_check,
 )
+from gyroctl.analysis.uncertainty import UncertainBox
+from gyroctl.app.cli import main
+from gyroctl.config import load_config
 from gyroctl.laws import ControllerDesign
-from gyroctl.linear import linear_loop
 from gyroctl.spec import PAPER_KINDS as KINDS
-from gyroctl.uncertainty import UncertainBox
 
 
 def _reject(constant):
@@ -158,8 +158,8 @@ def test_gain_map_cli_and_check_gains_agree_at_a_grid_point(run_cli, tmp_path, c
 
 
 def test_gain_map_gains_are_validated():
+    from gyroctl.analysis import gain_map
     from gyroctl.errors import ParameterError
-    from gyroctl.gains import gain_map
 
     with pytest.raises(ParameterError, match="y_gain"):
         gain_map(ControllerDesign(), "lambda1", [1.0], "lambda1", [2.0])

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from gyroctl import load_config
+from gyroctl.app.folders import output_folder, write_run_record
+from gyroctl.app.formats import dumps, strict, write_json
 from gyroctl.errors import UserError
-from gyroctl.jsonio import dumps, strict, write_json
-from gyroctl.output import output_folder, write_run_record
 
 
 def _reject(constant):

@@ -1,4 +1,4 @@
-"""Linearised loops, resonance-aware grids, margins and norms (gyroctl.linear).
+"""Linearised loops, resonance-aware grids, margins and norms (gyroctl.analysis).
 
 Every expected value is a closed form, an independent computation in the test, or the
 compiled control laws themselves (the linear controller is held to their Jacobian).
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from gyroctl import linear as ln
+from gyroctl import analysis as ln
 from gyroctl.errors import ParameterError
 from gyroctl.laws import registry
 from gyroctl.laws.design import ControllerDesign
@@ -147,9 +147,48 @@ def test_siso_margins_of_a_loop_with_analytic_margins():
     pm = 90.0 - math.degrees(math.atan(wc) + math.atan(wc / 2))
     # The FRD spline interpolation between grid points costs ~1e-7 relative.
     assert m["gain_margin_db"] == pytest.approx(_db(3.0), rel=1e-5)
-    assert m["phase_crossover_frequency"] == pytest.approx(math.sqrt(2.0), rel=1e-5)
+    assert m["phase_crossover_frequency"] == pytest.approx([math.sqrt(2.0)], rel=1e-5)
     assert m["phase_margin_deg"] == pytest.approx(pm, rel=1e-5)
-    assert m["gain_crossover_frequency"] == pytest.approx(wc, rel=1e-5)
+    assert m["gain_crossover_frequency"] == pytest.approx([wc], rel=1e-5)
+
+
+def test_every_gain_crossing_is_listed():
+    # L = 3/s (s^2 + 0.03 s + 2.25)/(s^2 + 0.3 s + 2.25): |L| ~ 3/w, with a notch of
+    # depth 0.1 at w = 1.5 where 3/w = 2, so |L| crosses 1 down before the notch, up
+    # after it and down again near w = 3. The crossings, found here by brentq on
+    # |L(jw)| - 1 evaluated with numpy, are all reported.
+    from scipy.optimize import brentq
+
+    num = np.polymul([3.0], [1.0, 0.03, 2.25])
+    den = np.polymul([1.0, 0.0], [1.0, 0.3, 2.25])
+
+    def gain(w):
+        return abs(np.polyval(num, 1j * w) / np.polyval(den, 1j * w)) - 1.0
+
+    dense = np.logspace(-1, 2, 200001)
+    g = np.array([gain(w) for w in dense[::100]])
+    ws = dense[::100]
+    roots = [brentq(gain, ws[i], ws[i + 1], xtol=1e-14)
+             for i in np.flatnonzero(np.sign(g[:-1]) != np.sign(g[1:]))]
+    assert len(roots) == 3
+    loop = control.ss(control.tf(num, den))
+    m = ln.siso_margins(loop, ln.frequency_grid(loop, omega_min=1e-2, omega_max=1e3))
+    # FRD interpolation between grid points: ~1e-7 relative (as above).
+    assert m["gain_crossover_frequency"] == pytest.approx(roots, rel=1e-5)
+
+
+def test_margins_at_the_top_of_the_grid_are_their_limits():
+    # L = 0.5 / (s + 1): |1 + L(jw)| = |jw + 1.5| / |jw + 1| falls towards 1 as w -> inf
+    # and never reaches it: its infimum over all frequencies is the limit, exactly 1,
+    # not the value at the top of a grid (1 + 6e-9 at w = 1e4).
+    loop = control.ss(control.tf([0.5], [1.0, 1.0]))
+    m = ln.siso_margins(loop, ln.frequency_grid(loop, omega_min=1e-2, omega_max=1e4))
+    assert m["stability_margin"] == 1.0
+    # sigma_max(S) of the paper's strictly proper loops tends to 1: their peak over all
+    # frequencies is at least that limit.
+    a = ln.analyze_loop(ln.linear_loop(ControllerDesign(kind="nbpidgsmfc")))
+    assert a.sensitivity_limit == 1.0
+    assert a.as_dict()["sensitivity_peak"] >= 1.0
 
 
 def _disk_alpha(k):

@@ -5,7 +5,7 @@ import control
 import numpy as np
 import pytest
 
-from gyroctl.gains import (
+from gyroctl.analysis import (
     GainReport,
     fuzzy_band,
     fuzzy_band_check,
@@ -13,9 +13,9 @@ from gyroctl.gains import (
     surface_matrix,
     switching_gain_check,
 )
+from gyroctl.analysis.lmi import decay_rate_lmi, hinf_bound_lmi, max_decay_rate
 from gyroctl.laws import ControllerDesign
 from gyroctl.laws.paper import fuzzy_reach
-from gyroctl.lmi import decay_rate_lmi, hinf_bound_lmi, max_decay_rate
 
 
 def test_decay_rate_of_a_single_matrix_is_its_spectral_abscissa():
@@ -174,9 +174,9 @@ def test_hinf_bound_is_verified_strictly_at_small_norms():
     # tolerance would accept a bound wrong by 100 %. The certified bound must be at
     # least python-control's norm and within 1 % of it, and a gamma^2 just below the
     # certified one must leave the LMI with a non-negative eigenvalue.
+    from gyroctl.analysis import linear_loop
+    from gyroctl.analysis.lmi import _brl_matrix, _max_eig
     from gyroctl.laws import ControllerDesign
-    from gyroctl.linear import linear_loop
-    from gyroctl.lmi import _brl_matrix, _max_eig
 
     sys_ = linear_loop(ControllerDesign(kind="bpidgsmc"), boundary_layer=1.0)
     sys_ = sys_.disturbance_to_error()

@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from gyroctl.cli import main
+from gyroctl.app.cli import main
 from gyroctl.config import load_config
 from gyroctl.parameters import PAPER_DIMENSIONLESS
 from gyroctl.studies.reproduce import reproduce

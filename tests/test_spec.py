@@ -16,20 +16,19 @@ import pytest
 
 import gyroctl
 from gyroctl import PAPER_DIMENSIONLESS, PAPER_PARAMETERS, ParameterError
+from gyroctl.analysis import GainCheckSettings, GridSettings, linear_loop
+from gyroctl.analysis.uncertainty import UncertainBox
+from gyroctl.app.cli import main
 from gyroctl.batch import simulate_batch
-from gyroctl.cli import main
 from gyroctl.config import default_config_text, load_config, parse_config
 from gyroctl.engine import run_loop
-from gyroctl.gains import GainCheckSettings
 from gyroctl.laws import Controller, ControllerDesign, registry
 from gyroctl.laws.paper import PARAMETERS
-from gyroctl.linear import GridSettings, linear_loop
 from gyroctl.parameters import DIMENSIONLESS_FIELDS, PHYSICAL_FIELDS
 from gyroctl.simulation import SimulationSettings, simulate
 from gyroctl.sources import Disturbance, Reference
 from gyroctl.spec import PAPER_KINDS, SPEC, Variant, controller_kinds
 from gyroctl.systems import closed_loop, controller_nlsys
-from gyroctl.uncertainty import UncertainBox
 
 NONE = Disturbance(kind="none")
 

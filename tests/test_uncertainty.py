@@ -1,4 +1,4 @@
-"""Uncertain parameter boxes, seeded samples, vertices and worst cases (gyroctl.uncertainty)."""
+"""Uncertain parameter boxes, seeded samples, vertices and worst cases (the analysis)."""
 
 import itertools
 import json
@@ -7,12 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from gyroctl import linear as ln
+from gyroctl import analysis as ln
+from gyroctl.analysis.uncertainty import UncertainBox, evaluate_uncertainty
 from gyroctl.errors import ParameterError
 from gyroctl.laws.design import ControllerDesign
 from gyroctl.parameters import DIMENSIONLESS_FIELDS, PAPER_DIMENSIONLESS
 from gyroctl.spec import PAPER_KINDS as KINDS
-from gyroctl.uncertainty import UncertainBox, evaluate_uncertainty
 
 P = PAPER_DIMENSIONLESS
 

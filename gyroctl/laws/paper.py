@@ -613,7 +613,7 @@ class PaperKind(ControllerKind):
         return xc
 
     def linear_controller(self, design, nominal, boundary_layer):
-        """The law linearised about a zero reference (see :mod:`gyroctl.linear`).
+        """The law linearised about a zero reference (see :mod:`gyroctl.analysis`).
 
         Parameters
         ----------

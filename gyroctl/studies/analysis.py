@@ -3,12 +3,12 @@
 :func:`analyze` reads the ``[gyroscope]``, ``[controller]``, ``[analysis]`` and
 ``[uncertainty]`` tables and computes
 
-* the plant's frequency figures (:func:`gyroctl.linear.analyze_plant`): Bode data of
+* the plant's frequency figures (:func:`gyroctl.analysis.analyze_plant`): Bode data of
   the 2x2 ``u -> q``, singular values, H-infinity norm, coupling, pole migration
   with ``omega_z``;
 * for each of BPIDGSMC, NBPIDGSMC and NBPIDGSMFC with the configured gains, the
-  linearised loop's poles, margins and norms (:func:`gyroctl.linear.analyze_loop`);
-* the loops over the uncertain box (:func:`gyroctl.uncertainty.evaluate_uncertainty`).
+  linearised loop's poles, margins and norms (:func:`gyroctl.analysis.analyze_loop`);
+* the loops over the uncertain box (:func:`gyroctl.analysis.uncertainty.evaluate_uncertainty`).
 
 :func:`write_analysis` writes the figures, ``analysis.json`` and ``samples.csv``.
 An unstable loop is a finding (``stable: false``, ``null`` margins), not an error.
@@ -16,18 +16,12 @@ An unstable loop is a finding (``stable: false``, ``null`` margins), not an erro
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from gyroctl.config import Config, load_config
-from gyroctl.errors import ParameterError
-from gyroctl.jsonio import write_json
-from gyroctl.laws.design import ControllerDesign
-from gyroctl.linear import (
+from gyroctl.analysis import (
     GridSettings,
     LoopAnalysis,
     PlantAnalysis,
@@ -35,12 +29,14 @@ from gyroctl.linear import (
     analyze_plant,
     linear_loop,
 )
-from gyroctl.output import write_csv
+from gyroctl.analysis.uncertainty import RELATIVE_ENTRIES, UncertainBox, UncertaintyResult
+from gyroctl.analysis.uncertainty import evaluate_uncertainty as _evaluate
+from gyroctl.config import Config, load_config
+from gyroctl.errors import ParameterError
+from gyroctl.laws.design import ControllerDesign
 from gyroctl.spec import PAPER_KINDS
-from gyroctl.uncertainty import RELATIVE_ENTRIES, UncertainBox, UncertaintyResult
-from gyroctl.uncertainty import evaluate_uncertainty as _evaluate
 
-__all__ = ["Analysis", "AnalysisSettings", "analyze", "summary_lines", "write_analysis"]
+__all__ = ["Analysis", "AnalysisSettings", "analyze"]
 
 _GRID_KEYS = ("omega_min", "omega_max", "points_per_decade", "resonance_points",
               "resonance_span", "damping_threshold")
@@ -133,7 +129,7 @@ class Analysis:
     plant : PlantAnalysis
         The plant's figures.
     loops : dict
-        Kind -> :class:`~gyroctl.linear.LoopAnalysis` of the nominal loop.
+        Kind -> :class:`~gyroctl.analysis.LoopAnalysis` of the nominal loop.
     uncertainty : UncertaintyResult
         The loops over the box.
     seconds : float
@@ -147,7 +143,7 @@ class Analysis:
     seconds: float
 
     def as_dict(self) -> dict:
-        """The content of ``analysis.json`` (strict JSON after :mod:`gyroctl.jsonio`)."""
+        """The content of ``analysis.json`` (strict JSON after :mod:`gyroctl.app.formats`)."""
         st = self.settings
         return {
             "units": "dimensionless: time t* = omega0 t, frequencies in rad per time unit "
@@ -189,71 +185,3 @@ def analyze(config: Config | None = None) -> Analysis:
                     boundary_layer=st.boundary_layer, grid=st.grid,
                     points_per_decade=st.points_per_decade)
     return Analysis(st, plant, loops, unc, time.perf_counter() - start)
-
-
-def write_analysis(analysis: Analysis, folder: Path) -> list[Path]:
-    """Write the figures, ``analysis.json`` and ``samples.csv`` into a folder.
-
-    Parameters
-    ----------
-    analysis : Analysis
-        From :func:`analyze`.
-    folder : pathlib.Path
-        An existing folder (the temporary one of :func:`gyroctl.output.output_folder`).
-
-    Returns
-    -------
-    list of pathlib.Path
-        The files written.
-    """
-    from gyroctl import plotting as pl
-
-    folder = Path(folder)
-    files = [
-        pl.save(pl.plot_plant_bode(analysis.plant.response), folder / "plant_bode.png"),
-        pl.save(pl.plot_singular_values(analysis.plant, analysis.loops),
-                folder / "singular_values.png"),
-        pl.save(pl.plot_disk_margins(analysis.loops), folder / "disk_margins.png"),
-        pl.save(pl.plot_pole_migration(analysis.plant.pole_migration),
-                folder / "pole_migration.png"),
-        pl.save(pl.plot_margin_distributions(analysis.uncertainty),
-                folder / "margin_distributions.png"),
-    ]
-    header, cols = analysis.uncertainty.table()
-    files.append(write_csv(folder / "samples.csv", header, cols))
-    files.append(write_json(folder / "analysis.json", analysis.as_dict()))
-    return files
-
-
-def summary_lines(analysis: Analysis) -> list[str]:
-    """A few lines for the terminal: plant norm, each loop, the uncertainty verdict.
-
-    Parameters
-    ----------
-    analysis : Analysis
-        From :func:`analyze`.
-
-    Returns
-    -------
-    list of str
-    """
-    def fmt(v, spec=".4g"):
-        return "null" if v is None or (isinstance(v, float) and not math.isfinite(v)) \
-            else format(v, spec)
-
-    lines = [f"plant: H-infinity norm u -> q {fmt(analysis.plant.hinf_norm)} "
-             f"({analysis.plant.omega.size} grid points)"]
-    for kind, a in analysis.loops.items():
-        d = a.as_dict()
-        lines.append(
-            f"  {kind:<11} stable: {str(d['stable']).lower():<5} disk margin "
-            f"{fmt(d['disk_margin'])} ({fmt(d['disk_gain_margin_db'], '.3g')} dB, "
-            f"{fmt(d['disk_phase_margin_deg'], '.3g')} deg), |e/d|inf "
-            f"{fmt(d['hinf_d_to_e'])}")
-    u = analysis.uncertainty
-    w = u.worst_case()
-    lines.append(f"uncertainty: {u.count} plants, robustly stable (sampled): "
-                 f"{str(u.robustly_stable_sampled).lower()}; worst: {w['loop']} disk "
-                 f"margin {fmt(w['disk_margin'])} ({w['origin']} {w['index']})")
-    return lines
-

@@ -1,5 +1,4 @@
-"""Gain feasibility: the checks of ``gyroctl check-gains``, each with a verified
-certificate or a closed form, and the gain map over two gains.
+"""The gain checks: each with a verified certificate or a closed form.
 
 Which checks apply depends on the kind (:func:`check_names`); a check either gives a
 verdict (``feasible``, ``infeasible``, ``unverified``, ``solver_error``) or says it is
@@ -10,7 +9,7 @@ verdict (``feasible``, ``infeasible``, ``unverified``, ``solver_error``) or says
   state ``[int(e), e]``), decay at least at ``decay_rate``: a Lyapunov LMI whose
   certificate is verified. ``value`` is the largest certifiable rate, in closed form
   ``-max Re eig(A)`` (any smaller rate has a quadratic certificate).
-* ``robust_stability``: the linearised loop (:mod:`gyroctl.linear`) at every vertex of
+* ``robust_stability``: the linearised loop (:mod:`gyroctl.analysis`) at every vertex of
   the ``[uncertainty]`` box has a *common* quadratic Lyapunov function (verified LMI):
   sufficient for stability over the box, not necessary; ``value`` is the largest
   certified common decay rate (a bisection; the gain map checks feasibility only).
@@ -36,33 +35,22 @@ and :func:`gain_map` over a grid, with the same statuses, so that a map point is
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
 
 import numpy as np
 
-from gyroctl.errors import ParameterError
+from gyroctl.analysis.lmi import SOLVERS, CheckResult, decay_rate_lmi, max_decay_rate
 from gyroctl.laws.design import ControllerDesign
-from gyroctl.lmi import SOLVERS, CheckResult, decay_rate_lmi, max_decay_rate
-from gyroctl.parameters import DimensionlessParameters, as_dimensionless
-from gyroctl.sources import Disturbance
-from gyroctl.spec import MAP_GAINS, SPEC, record
+from gyroctl.spec import SPEC, record
 
 __all__ = [
-    "CheckContext",
     "GainCheckSettings",
-    "GainMap",
-    "GainReport",
     "check_names",
-    "evaluate_checks",
     "fuzzy_band",
     "fuzzy_band_check",
-    "gain_map",
     "hinf_bound_check",
     "ideal_fuzzy_switching",
     "robust_stability_check",
-    "run_checks",
     "surface_decay_check",
     "surface_matrix",
     "switching_gain_check",
@@ -339,7 +327,7 @@ def fuzzy_band_check(design: ControllerDesign, disturbance_bound: Sequence[float
 
 
 def _vertex_loops(design: ControllerDesign, box, boundary_layer: float):
-    from gyroctl.linear import linear_loop
+    from gyroctl.analysis.linearisation import linear_loop
 
     # The controller keeps its nominal model at every vertex.
     design = design.replace(model=design.model or box.nominal)
@@ -357,7 +345,7 @@ def robust_stability_check(
 ) -> CheckResult:
     """Check ``robust_stability``: a common quadratic Lyapunov function over the box.
 
-    The linearised loop (:func:`gyroctl.linear.linear_loop`, the controller on the
+    The linearised loop (:func:`gyroctl.analysis.linear_loop`, the controller on the
     nominal model) is built at every vertex of ``box``; one ``P`` with
     ``A_v' P + P A_v + 2 alpha P < 0`` for every vertex ``A_v`` certifies exponential
     stability at rate ``alpha`` of every loop in the convex hull of the vertex
@@ -369,7 +357,7 @@ def robust_stability_check(
     ----------
     design : ControllerDesign
         The controller (nominal model ``design.model``, else the box's nominal).
-    box : gyroctl.uncertainty.UncertainBox
+    box : gyroctl.analysis.uncertainty.UncertainBox
         The uncertain plant.
     boundary_layer : float, optional
         ``phi`` of the linearised switching term [surface units].
@@ -438,319 +426,10 @@ def hinf_bound_check(
         ``value`` the certified bound [position per force unit] (equal to the norm at
         the optimum); ``"infeasible"`` for an unstable loop.
     """
-    from gyroctl.linear import linear_loop
-    from gyroctl.lmi import hinf_bound_lmi
+    from gyroctl.analysis.linearisation import linear_loop
+    from gyroctl.analysis.lmi import hinf_bound_lmi
 
     loop = linear_loop(design, plant, boundary_layer=boundary_layer)
     sys_ = loop.disturbance_to_error()
     # hinf_bound_lmi rescales internally: the norm here is of order 1e-4.
     return hinf_bound_lmi(sys_.A, sys_.B, sys_.C, sys_.D, name="hinf_bound", solvers=solvers)
-
-
-# -- one evaluation for check-gains and the map -------------------------------------------
-
-@dataclass(frozen=True)
-class CheckContext:
-    """Everything the checks need besides the gains.
-
-    Parameters
-    ----------
-    settings : GainCheckSettings
-        The ``[lmi]`` settings; a negative ``disturbance_bound`` entry is taken from
-        ``disturbance``.
-    disturbance : Disturbance
-        The scenario's disturbance (for the bound).
-    plant : DimensionlessParameters or PhysicalParameters, optional
-        The nominal plant of the linearised loops (default: the paper's gyroscope).
-    box : gyroctl.uncertainty.UncertainBox, optional
-        The uncertain plant (default: the ``[uncertainty]`` defaults around ``plant``).
-    boundary_layer : float
-        ``phi`` of the linearised fixed switching [surface units] (``[analysis]
-        boundary_layer``).
-    """
-
-    settings: GainCheckSettings = field(default_factory=GainCheckSettings)
-    disturbance: Disturbance = field(default_factory=Disturbance)
-    plant: DimensionlessParameters | None = None
-    box: object = None
-    boundary_layer: float = 1.0
-
-    def __post_init__(self):
-        from gyroctl.parameters import PAPER_DIMENSIONLESS
-        from gyroctl.uncertainty import UncertainBox
-
-        plant = PAPER_DIMENSIONLESS if self.plant is None else as_dimensionless(self.plant)
-        object.__setattr__(self, "plant", plant)
-        if self.box is None:
-            object.__setattr__(self, "box", UncertainBox(nominal=plant))
-        object.__setattr__(self, "settings", self.settings.resolved(self.disturbance))
-
-    @classmethod
-    def from_config(cls, config) -> CheckContext:
-        """The context of a validated config (``[lmi]``, ``[disturbance]``,
-        ``[gyroscope]``, ``[uncertainty]``, ``[analysis] boundary_layer``).
-
-        Parameters
-        ----------
-        config : gyroctl.config.Config
-            The configuration.
-
-        Returns
-        -------
-        CheckContext
-        """
-        from gyroctl.scenario import Scenario
-        from gyroctl.studies.analysis import AnalysisSettings
-
-        scenario = Scenario.from_config(config)
-        analysis = AnalysisSettings.from_config(config)
-        try:
-            settings = GainCheckSettings(**config.given_values("lmi"))
-        except ParameterError as exc:
-            raise config.error("lmi", exc) from None
-        return cls(settings, scenario.disturbance, scenario.plant, analysis.box,
-                   analysis.boundary_layer)
-
-
-def evaluate_checks(design: ControllerDesign, context: CheckContext | None = None, *,
-                    values: bool = True, solvers: Sequence[str] = SOLVERS
-                    ) -> list[CheckResult]:
-    """Run every check that applies to a design (:func:`check_names`).
-
-    Parameters
-    ----------
-    design : ControllerDesign
-        The gains.
-    context : CheckContext, optional
-        Plant, box, disturbance bound and settings (default: the defaults).
-    values : bool, optional
-        Compute every value; ``False`` skips the bisection of ``robust_stability``
-        (its status is the same), as the gain map does.
-    solvers : sequence of str, optional
-        Solvers to try.
-
-    Returns
-    -------
-    list of CheckResult
-        In :func:`check_names` order.
-    """
-    ctx = context or CheckContext()
-    st = ctx.settings
-    phi = ctx.boundary_layer
-    out = []
-    for name in check_names(design):
-        if name == "surface_decay":
-            out.append(surface_decay_check(design, st.decay_rate, solvers=solvers))
-        elif name == "robust_stability":
-            out.append(robust_stability_check(design, ctx.box, boundary_layer=phi,
-                                              value=values, solvers=solvers))
-        elif name == "hinf_bound":
-            out.append(hinf_bound_check(design, ctx.plant, boundary_layer=phi,
-                                        solvers=solvers))
-        elif name == "switching_gain":
-            out.append(switching_gain_check(design, st.disturbance_bound,
-                                            approximation_bound=st.approximation_bound))
-        else:
-            out.append(fuzzy_band_check(design, st.disturbance_bound,
-                                        approximation_bound=st.approximation_bound,
-                                        surface_tolerance=st.surface_tolerance))
-    return out
-
-
-def verdict(checks: Sequence[CheckResult]) -> str:
-    """The verdict of a set of checks: ``feasible`` when every applicable one is.
-
-    Parameters
-    ----------
-    checks : sequence of CheckResult
-        The checks (``not_applicable`` ones are left out).
-
-    Returns
-    -------
-    str
-        ``"feasible"``; else ``"solver_error"`` if any failed to solve, ``"infeasible"``
-        if any is infeasible, ``"unverified"`` otherwise.
-    """
-    statuses = [c.status for c in checks if c.status != "not_applicable"]
-    for status in ("solver_error", "infeasible", "unverified"):
-        if status in statuses:
-            return status
-    return "feasible"
-
-
-@dataclass(frozen=True)
-class GainReport:
-    """The checks for one configuration.
-
-    Parameters
-    ----------
-    checks : list of CheckResult
-        In :func:`check_names` order.
-    seconds : float
-        Wall time [s].
-    """
-
-    checks: list[CheckResult]
-    seconds: float
-
-    @property
-    def verdict(self) -> str:
-        """See :func:`verdict`."""
-        return verdict(self.checks)
-
-    @property
-    def feasible(self) -> bool:
-        """Whether every applicable check is feasible."""
-        return self.verdict == "feasible"
-
-    def as_dict(self) -> dict:
-        """The JSON of ``gyroctl check-gains --json``."""
-        return {"feasible": self.feasible, "verdict": self.verdict,
-                "checks": [c.as_dict() for c in self.checks]}
-
-
-def run_checks(config, *, solvers: Sequence[str] = SOLVERS) -> GainReport:
-    """Run the checks for a validated config.
-
-    Parameters
-    ----------
-    config : gyroctl.config.Config
-        The configuration (``[controller]``, ``[uncertainty]``, ``[analysis]``
-        ``boundary_layer``, ``[disturbance]``, ``[lmi]``).
-    solvers : sequence of str, optional
-        Solvers to try.
-
-    Returns
-    -------
-    GainReport
-    """
-    from gyroctl.scenario import Scenario
-
-    start = time.perf_counter()
-    design = Scenario.from_config(config).design
-    checks = evaluate_checks(design, CheckContext.from_config(config), solvers=solvers)
-    return GainReport(checks, time.perf_counter() - start)
-
-
-# -- the map ---------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class GainMap:
-    """The checks over a grid of two gains.
-
-    Parameters
-    ----------
-    x_gain, y_gain : str
-        The ``[controller]`` keys varied.
-    x, y : numpy.ndarray
-        Grid values.
-    design : ControllerDesign
-        The design the map varies (marked on the figure).
-    checks : tuple of str
-        The checks evaluated at every point (:func:`check_names`).
-    status : numpy.ndarray
-        ``(len(y), len(x))`` strings: the verdict at each point (:func:`verdict`), or
-        ``"invalid (<field>)"`` for gains the design rejects.
-    check_status : dict
-        Check name -> ``(len(y), len(x))`` statuses.
-    check_value : dict
-        Check name -> ``(len(y), len(x))`` values (NaN where none:
-        ``robust_stability`` is checked for feasibility only).
-    seconds : float
-        Wall time [s].
-    """
-
-    x_gain: str
-    y_gain: str
-    x: np.ndarray
-    y: np.ndarray
-    design: ControllerDesign
-    checks: tuple[str, ...]
-    status: np.ndarray
-    check_status: dict
-    check_value: dict
-    seconds: float
-
-    def header(self) -> list[str]:
-        """CSV header: ``x_gain, y_gain, status``, then each check's status and value."""
-        cols = [self.x_gain, self.y_gain, "status"]
-        for name in self.checks:
-            cols += [f"{name}_status", f"{name}_value"]
-        return cols
-
-    def rows(self):
-        """CSV rows, in :meth:`header` order (``x`` fastest)."""
-        for j, yv in enumerate(self.y):
-            for i, xv in enumerate(self.x):
-                row = [float(xv), float(yv), self.status[j, i]]
-                for name in self.checks:
-                    row += [self.check_status[name][j, i], float(self.check_value[name][j, i])]
-                yield row
-
-
-def gain_map(
-    design: ControllerDesign,
-    x_gain: str,
-    x_values,
-    y_gain: str,
-    y_values,
-    *,
-    context: CheckContext | None = None,
-    solvers: Sequence[str] = SOLVERS,
-) -> GainMap:
-    """Run the checks of ``check-gains`` over a grid of two gains.
-
-    Each point gets exactly the checks and statuses of :func:`evaluate_checks`, so it
-    is ``feasible`` exactly where ``check-gains`` with those gains exits 0. Only the
-    bisection of ``robust_stability``'s value is skipped (its feasibility LMI decides
-    the status alone).
-
-    Parameters
-    ----------
-    design : ControllerDesign
-        The base design.
-    x_gain, y_gain : str
-        ``[controller]`` keys (the paper's symbols: ``"lambda1"``, ``"rho"``, ...), of
-        :data:`gyroctl.spec.MAP_GAINS` and used by the design's kind.
-    x_values, y_values : array_like
-        Grid values of each gain.
-    context : CheckContext, optional
-        Plant, box, disturbance and settings (default: the defaults).
-    solvers : sequence of str, optional
-        Solvers to try.
-
-    Returns
-    -------
-    GainMap
-    """
-    for field_name, key in (("x_gain", x_gain), ("y_gain", y_gain)):
-        if key not in MAP_GAINS:
-            raise ParameterError(field_name, key, "be one of " + ", ".join(MAP_GAINS))
-        if not design.uses(key):
-            raise ParameterError(field_name, key, f"be a gain that {design.kind} uses"
-                                 + (" (its switching uses theta0, not rho)"
-                                    if key == "rho" else ""))
-    if x_gain == y_gain:
-        raise ParameterError("y_gain", y_gain, "differ from x_gain")
-    start = time.perf_counter()
-    ctx = context or CheckContext()
-    names = check_names(design)
-    xs, ys = np.asarray(x_values, dtype=float), np.asarray(y_values, dtype=float)
-    status = np.empty((ys.size, xs.size), dtype=object)
-    check_status = {n: np.full(status.shape, "", dtype=object) for n in names}
-    check_value = {n: np.full(status.shape, np.nan) for n in names}
-    for j, yv in enumerate(ys):
-        for i, xv in enumerate(xs):
-            try:
-                d = design.replace(**{x_gain: float(xv), y_gain: float(yv)})
-            except ParameterError as exc:
-                status[j, i] = f"invalid ({exc.field})"
-                continue
-            results = evaluate_checks(d, ctx, values=False, solvers=solvers)
-            for res in results:
-                check_status[res.name][j, i] = res.status
-                if res.value is not None:
-                    check_value[res.name][j, i] = res.value
-            status[j, i] = verdict(results)
-    return GainMap(x_gain, y_gain, xs, ys, design, names, status, check_status, check_value,
-                   time.perf_counter() - start)

@@ -16,7 +16,7 @@ stay positive (``r < 1``), this holds if and only if it holds at the worst corne
 with ``>=``, for the damping); a box that fails is refused, naming the key.
 
 :func:`evaluate_uncertainty` closes each of the paper's linearised loops
-(:func:`gyroctl.linear.linear_loop`, controller on the nominal model) around every
+(:func:`gyroctl.analysis.linear_loop`, controller on the nominal model) around every
 plant of ``samples`` seeded uniform random points of the box plus its ``2^m``
 vertices (``m`` the number of entries with a non-zero width: 7 by default, 128
 vertices), and records the closed-loop poles, the disk margin and the H-infinity norm
@@ -35,16 +35,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gyroctl.analysis.grids import GridSettings, frequency_grid
+from gyroctl.analysis.linearisation import linear_loop
+from gyroctl.analysis.margins import disk_margin
+from gyroctl.analysis.norms import hinf_norm, is_stable
 from gyroctl.errors import ParameterError
 from gyroctl.laws.design import ControllerDesign
-from gyroctl.linear import (
-    GridSettings,
-    disk_margin,
-    frequency_grid,
-    hinf_norm,
-    is_stable,
-    linear_loop,
-)
 from gyroctl.parameters import (
     DIMENSIONLESS_FIELDS,
     PAPER_DIMENSIONLESS,
@@ -377,12 +373,12 @@ def evaluate_uncertainty(
         ``phi`` of the switching term's linear form [surface units].
     grid : GridSettings, optional
         Range and resonance refinement of each sample's frequency grid (default
-        :class:`~gyroctl.linear.GridSettings()`); its ``points_per_decade`` is replaced
+        :class:`~gyroctl.analysis.GridSettings()`); its ``points_per_decade`` is replaced
         by ``points_per_decade``.
     points_per_decade : int, optional
         Density of each sample's log grid [-]. The grid is refined around the lightly
         damped poles of the sample's closed loop (the poles of ``S``) and around the
-        grid minimum of the disk margin (:func:`~gyroctl.linear.disk_margin`): 8
+        grid minimum of the disk margin (:func:`~gyroctl.analysis.disk_margin`): 8
         points per decade give the paper's loops' disk margins within 1e-6 of a
         400-per-decade grid (the tests hold them to 1e-5 of the full analysis). A
         coarse grid can miss a second, narrower dip of the margin; the resonance

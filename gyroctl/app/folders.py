@@ -1,4 +1,4 @@
-"""Output folders: the one place where gyroctl writes a ``--out DIR``.
+"""Output folders: the one place where the command line writes a ``--out DIR``.
 
 A command that writes a folder
 
@@ -23,10 +23,10 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from gyroctl._version import __version__
+from gyroctl.app.formats import write_json
 from gyroctl.errors import UserError
-from gyroctl.jsonio import write_json
 
-__all__ = ["output_folder", "run_record", "write_csv", "write_run_record", "write_table"]
+__all__ = ["output_folder", "run_record", "write_run_record"]
 
 
 @contextlib.contextmanager
@@ -138,77 +138,3 @@ def write_run_record(folder: Path, config, command: str, **extra) -> Path:
     pathlib.Path
     """
     return write_json(folder / "run.json", run_record(config, command, **extra))
-
-
-def write_csv(path: str | os.PathLike, header, columns) -> Path:
-    """Write columns of numbers as CSV with a header row.
-
-    Non-finite values are written as empty cells (the CSV counterpart of JSON's
-    ``null``).
-
-    Parameters
-    ----------
-    path : path-like
-        Destination file.
-    header : sequence of str
-        Column names.
-    columns : sequence of array_like
-        One 1-D array per column, all of the same length.
-
-    Returns
-    -------
-    pathlib.Path
-    """
-    import numpy as np
-
-    path = Path(path)
-    data = np.column_stack([np.asarray(c, dtype=float) for c in columns])
-    with path.open("w", encoding="utf-8", newline="") as fh:
-        fh.write(",".join(header) + "\n")
-        for row in data:
-            fh.write(",".join(repr(float(v)) if np.isfinite(v) else "" for v in row) + "\n")
-    return path
-
-
-def write_table(path: str | os.PathLike, header, rows) -> Path:
-    """Write rows of mixed cells (strings and numbers) as CSV with a header row.
-
-    Numbers are written with ``repr`` (round-trip exact); non-finite numbers and
-    ``None`` as empty cells (the CSV counterpart of JSON's ``null``). One number per
-    cell: a quantity with an interval is three columns.
-
-    Parameters
-    ----------
-    path : path-like
-        Destination file.
-    header : sequence of str
-        Column names.
-    rows : iterable of sequences
-        One sequence of cells per row, of the header's length.
-
-    Returns
-    -------
-    pathlib.Path
-    """
-    import math
-
-    def cell(value) -> str:
-        if value is None:
-            return ""
-        if isinstance(value, str):
-            if any(c in value for c in ',"\n'):
-                return '"' + value.replace('"', '""') + '"'
-            return value
-        value = float(value)
-        return repr(value) if math.isfinite(value) else ""
-
-    path = Path(path)
-    header = list(header)
-    with path.open("w", encoding="utf-8", newline="") as fh:
-        fh.write(",".join(header) + "\n")
-        for row in rows:
-            row = list(row)
-            if len(row) != len(header):
-                raise ValueError(f"row of {len(row)} cells for {len(header)} columns")
-            fh.write(",".join(cell(v) for v in row) + "\n")
-    return path

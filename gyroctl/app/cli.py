@@ -1,7 +1,8 @@
 """The ``gyroctl`` command line.
 
-Conventions shared by every command (see :mod:`gyroctl.errors`, :mod:`gyroctl.jsonio`,
-:mod:`gyroctl.output` and :mod:`gyroctl.config`, where each is kept):
+Conventions shared by every command (see :mod:`gyroctl.errors`,
+:mod:`gyroctl.app.formats`, :mod:`gyroctl.app.folders` and :mod:`gyroctl.config`, where
+each is kept):
 
 * ``--config FILE`` reads a TOML file validated against the whole spec; a key that has
   no effect on the command's controller kinds is an error (exit 2) naming every such
@@ -24,9 +25,9 @@ import warnings
 from collections.abc import Callable, Sequence
 
 from gyroctl._version import __version__
+from gyroctl.app.formats import dumps, fmt
 from gyroctl.config import Config, default_config_text, load_config
 from gyroctl.errors import ExitCode, GyroctlError
-from gyroctl.jsonio import dumps
 from gyroctl.parameters import PhysicalParameters, as_dimensionless
 from gyroctl.plant import modal_analysis
 
@@ -90,12 +91,6 @@ def model_report(config: Config) -> dict:
     }
 
 
-def _fmt(value, spec: str = ".6g") -> str:
-    if value is None:
-        return "-"
-    return format(value, spec)
-
-
 def _cmd_model(args) -> int:
     config = load_config(args.config)
     report = model_report(config)
@@ -108,21 +103,21 @@ def _cmd_model(args) -> int:
     for name, value in report["dimensionless"].items():
         print(f"  {name:<12} {value:.6g}")
     units = report["units"]
-    print("\nunits: one dimensionless unit of time = " + _fmt(units["time_unit_s"]) + " s, "
-          "of length = " + _fmt(units["length_unit_m"]) + " m, "
-          "of force = " + _fmt(units["force_unit_n"]) + " N")
+    print("\nunits: one dimensionless unit of time = " + fmt(units["time_unit_s"]) + " s, "
+          "of length = " + fmt(units["length_unit_m"]) + " m, "
+          "of force = " + fmt(units["force_unit_n"]) + " N")
     print(f"\nmodes (named by {report['named_by']}; natural frequency in rad per "
           "dimensionless time unit)")
     header = ("mode", "natural_freq", "damping_ratio", "quality_factor", "frequency_hz")
     print("  " + "  ".join(f"{h:>14}" for h in header))
     for mode in report["modes"]:
         row = (
-            mode["name"], _fmt(mode["natural_frequency"]), _fmt(mode["damping_ratio"], ".4g"),
-            _fmt(mode["quality_factor"], ".5g"), _fmt(mode["frequency_hz"], ".6g"),
+            mode["name"], fmt(mode["natural_frequency"]), fmt(mode["damping_ratio"], ".4g"),
+            fmt(mode["quality_factor"], ".5g"), fmt(mode["frequency_hz"], ".6g"),
         )
         print("  " + "  ".join(f"{c:>14}" for c in row))
-    print(f"\nmode split: {_fmt(report['mode_split'])} rad per time unit"
-          + (f" ({_fmt(report['mode_split_hz'])} Hz)" if report["mode_split_hz"] else ""))
+    print(f"\nmode split: {fmt(report['mode_split'])} rad per time unit"
+          + (f" ({fmt(report['mode_split_hz'])} Hz)" if report["mode_split_hz"] else ""))
     return ExitCode.OK
 
 
@@ -180,8 +175,9 @@ def _si_metrics(metrics: dict, scales) -> dict:
 
 
 def _cmd_simulate(args) -> int:
+    from gyroctl.app.folders import output_folder, write_run_record
+    from gyroctl.app.formats import write_csv, write_json
     from gyroctl.errors import ParameterError
-    from gyroctl.output import output_folder, write_csv, write_run_record
 
     config, scenario = _scenario(args)
     try:
@@ -199,8 +195,6 @@ def _cmd_simulate(args) -> int:
     with output_folder(args.out, force=args.force) as tmp:
         write_csv(tmp / "trajectory.csv", ["t", *resp.output_labels],
                   [resp.time, *resp.y])
-        from gyroctl.jsonio import write_json
-
         write_json(tmp / "metrics.json", metrics)
         write_run_record(tmp, config, "simulate", **_simulation_record(scenario))
     if resp.diverged:
@@ -218,9 +212,10 @@ def _cmd_simulate(args) -> int:
 def _cmd_reproduce(args) -> int:
     import time
 
-    from gyroctl.output import output_folder, write_run_record
+    from gyroctl.app.folders import output_folder, write_run_record
+    from gyroctl.app.reports import write_reproduction
     from gyroctl.spec import PAPER_KINDS
-    from gyroctl.studies.reproduce import reproduce, write_reproduction
+    from gyroctl.studies.reproduce import reproduce
 
     start = time.perf_counter()
     config, scenario = _scenario(args, PAPER_KINDS)
@@ -251,9 +246,10 @@ def _reproduce_with(config, scenario):
 def _cmd_analyze(args) -> int:
     import time
 
-    from gyroctl.output import output_folder, write_run_record
+    from gyroctl.app.folders import output_folder, write_run_record
+    from gyroctl.app.reports import summary_lines, write_analysis
     from gyroctl.spec import PAPER_KINDS
-    from gyroctl.studies.analysis import analyze, summary_lines, write_analysis
+    from gyroctl.studies.analysis import analyze
 
     start = time.perf_counter()
     config = load_config(args.config, kinds=PAPER_KINDS)
@@ -279,7 +275,7 @@ def _cmd_config(args) -> int:
 
 
 def _cmd_check_gains(args) -> int:
-    from gyroctl.gains import run_checks
+    from gyroctl.analysis import run_checks
 
     config = load_config(args.config)
     report = run_checks(config)
@@ -302,9 +298,10 @@ def _cmd_gain_map(args) -> int:
     import numpy as np
 
     from gyroctl import plotting
+    from gyroctl.analysis import CheckContext, gain_map
+    from gyroctl.app.folders import output_folder, write_run_record
+    from gyroctl.app.formats import save_figure, write_table
     from gyroctl.errors import ParameterError
-    from gyroctl.gains import CheckContext, gain_map
-    from gyroctl.output import output_folder, write_run_record, write_table
     from gyroctl.scenario import Scenario
 
     config = load_config(args.config)
@@ -319,7 +316,7 @@ def _cmd_gain_map(args) -> int:
         raise config.error("lmi.map", exc) from None
     with output_folder(args.out, force=args.force) as tmp:
         write_table(tmp / "gain_map.csv", gmap.header(), gmap.rows())
-        plotting.save(plotting.plot_gain_map(gmap, decay_rate=context.settings.decay_rate),
+        save_figure(plotting.plot_gain_map(gmap, decay_rate=context.settings.decay_rate),
                       tmp / "gain_map.png")
         write_run_record(tmp, config, "gain-map", checks=list(gmap.checks),
                          map_wall_seconds=gmap.seconds)

@@ -1,0 +1,291 @@
+"""Report writers: the files of ``gyroctl reproduce`` and ``gyroctl analyze``.
+
+The studies (:mod:`gyroctl.studies`) compute and return data; these functions turn it
+into the files of an output folder: figures (PNG), ``metrics.json`` or
+``analysis.json`` (strict JSON), ``samples.csv`` and the Markdown report.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from gyroctl.app.formats import fmt, write_csv, write_json
+from gyroctl.simulation import ClosedLoopResponse
+from gyroctl.studies.analysis import Analysis
+from gyroctl.studies.reproduce import ADJUSTMENTS, Reproduction
+
+__all__ = ["report_markdown", "summary_lines", "write_analysis", "write_reproduction"]
+
+
+_TABLE_ROWS = (
+    ("rms_error", "rms tracking error (t >= transient)"),
+    ("max_error", "max tracking error (t >= transient)"),
+    ("iae", "integral of abs(e)"),
+    ("control_rms", "rms control"),
+    ("control_peak", "peak control"),
+    ("chattering_index", "chattering index (TV of u per time unit)"),
+    ("reaching_time", "reaching time (abs(S) <= 1 for good)"),
+    ("surface_peak", "peak abs(S)"),
+    ("dynamics_estimate_rms_error", "rms(Gamma - Gamma_hat)"),
+    ("theta_drift", "theta_hat drift, last quarter"),
+)
+
+
+def _metrics_table(runs: dict[str, ClosedLoopResponse]) -> list[str]:
+    names = list(runs)
+    lines = ["| metric [x, y] | " + " | ".join(n.upper() for n in names) + " |",
+             "| --- |" + " --- |" * len(names)]
+    for key, label in _TABLE_ROWS:
+        cells = [fmt(runs[n].metrics[key], ".3g") for n in names]
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def report_markdown(rep: Reproduction) -> str:
+    """The reproduction report (Markdown).
+
+    Parameters
+    ----------
+    rep : Reproduction
+        A finished reproduction.
+
+    Returns
+    -------
+    str
+    """
+    sc = rep.scenario
+    st = sc.settings
+    d = sc.disturbance
+    from gyroctl.parameters import PAPER_DIMENSIONLESS
+
+    plant = ("the gyroscope of Sec. IV" if sc.plant == PAPER_DIMENSIONLESS
+             else "the configured gyroscope")
+    start = ("zero initial state" if not any(sc.settings.x0)
+             else f"initial state {list(sc.x0)}")
+    diverged = [f"- {kind.upper()}{' (adjusted)' if adj else ''}: {resp.message}"
+                for adj, runs in ((False, rep.runs), (True, rep.adjusted))
+                for kind, resp in runs.items() if resp.diverged]
+    lines = [
+        "# Reproduction of Chu, Fei and Hou (2019), Sec. IV",
+        "",
+        *(["**Diverged runs** (their metrics cover the part computed):", "", *diverged, ""]
+          if diverged else []),
+        f"Plant: {plant}, in dimensionless units (omega0 = 1000 rad/s for the paper's), "
+        f"reference x_d = {sc.reference.amplitude[0]:g} sin({sc.reference.frequency[0]:g} t), "
+        f"y_d = {sc.reference.amplitude[1]:g} sin({sc.reference.frequency[1]:g} t), {start}, "
+        "gains c1 = "
+        f"{sc.design.c1:g}, lambda1 = {sc.design.lambda1:g}, "
+        f"lambda2 = {sc.design.lambda2:g}, k = {sc.design.k:g}, "
+        f"rho = {sc.design.rho:g}, F = {sc.design.F:g}, "
+        f"gamma = {sc.design.gamma:g}.",
+        "",
+        f"Simulation: fixed-step {st.method.upper()}, step h = {st.step:g}, horizon "
+        f"{st.t_final:g}, engine {st.engine}. Disturbance: {d.kind}"
+        + (f", std {d.std[0]:g}, {d.std[1]:g} per axis, held for {d.sample_time:g}, "
+           f"seed {d.seed}" if d.kind == "gaussian" else "")
+        + f". Metrics after the transient t >= {st.transient:g}. The chattering index "
+        "depends on the step (it grows as h shrinks for the hard switching law).",
+        "",
+        "Departures from the paper (algebraic loop, regularisation, RBF input and design, "
+        "fuzzy basis, disturbance sample time) are derived in the docs page 'Theory and "
+        "departures from the paper'.",
+        "",
+        "## The three controllers with the paper's values",
+        "",
+        *_metrics_table(rep.runs),
+        "",
+        "## The paper's claims",
+        "",
+        "| claim | figure | criterion | paper's values | adjusted run |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for v in rep.verdicts:
+        lines.append(
+            f"| {v['claim']} | {v['figure']} | {v['criterion']} | "
+            f"{'holds' if v['holds'] else '**does not hold**'} "
+            f"({_measured(v['measured'])}) | "
+            f"{'holds' if v['holds_adjusted'] else '**does not hold**'} "
+            f"({_measured(v['measured_adjusted'])}) |"
+        )
+    lines += [
+        "",
+        "## The adjusted run",
+        "",
+        "Clearly labelled: not the paper's values. What changed, per controller:",
+        "",
+    ]
+    for kind, changes in ADJUSTMENTS.items():
+        text = ", ".join(f"{k} = {fmt(list(v) if isinstance(v, tuple) else v, '.3g')}"
+                         for k, v in changes.items())
+        lines.append(f"- {kind.upper()}: {text}")
+    lines += [
+        "",
+        "Why: Gamma(X) is linear in the state, so linear features let the network "
+        "represent it exactly; a larger F keeps it learning after the loop slides "
+        "(W_hat' = F phi S stops when S ~ 0); narrower memberships give the fuzzy term "
+        "slope where the surface actually lives, and starting it at amplitude 200 keeps "
+        "the loop sliding from the start. Figures: *_adjusted.png.",
+        "",
+        *_metrics_table(rep.adjusted),
+        "",
+        f"Simulation wall time: {rep.seconds:.2f} s for {len(rep.runs) + len(rep.adjusted)} "
+        "runs.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def _measured(measured: dict) -> str:
+    return "; ".join(f"{k} {fmt(v, '.3g')}" for k, v in measured.items())
+
+
+def write_reproduction(rep: Reproduction, folder: Path) -> list[Path]:
+    """Write the figures, ``metrics.json`` and ``report.md`` of a reproduction.
+
+    Parameters
+    ----------
+    rep : Reproduction
+        A finished reproduction.
+    folder : pathlib.Path
+        Output folder (normally the temporary folder of
+        :func:`gyroctl.app.folders.output_folder`).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+    """
+    from gyroctl import plotting as pl
+    from gyroctl.app.formats import save_figure
+
+    folder = Path(folder)
+    runs, adj = rep.runs, rep.adjusted
+    fc, n = runs["nbpidgsmfc"], runs["nbpidgsmc"]
+    design = rep.scenario.design
+    written = [
+        save_figure(pl.plot_memberships(design.fuzzy_centres, design.fuzzy_width),
+                folder / "fig04_memberships.png"),
+        save_figure(pl.plot_tracking(fc), folder / "fig05_tracking.png"),
+        save_figure(pl.plot_tracking_errors(list(runs.values())),
+                    folder / "fig06_tracking_errors.png"),
+        save_figure(pl.plot_control(fc, title="Fig. 7: control inputs, NBPIDGSMFC (fuzzy "
+                                f"switching; {fc.settings.method.upper()}, "
+                                f"h = {fc.settings.step:g})"),
+                folder / "fig07_control_nbpidgsmfc.png"),
+        save_figure(pl.plot_control(n, title="Fig. 8: control inputs, NBPIDGSMC, fixed gain rho = "
+                                f"{design.rho:g} ({n.settings.method.upper()}, "
+                                f"h = {n.settings.step:g})"),
+                folder / "fig08_control_nbpidgsmc.png"),
+        save_figure(pl.plot_surfaces(list(runs.values())), folder / "fig09_surfaces.png"),
+        save_figure(pl.plot_estimate(fc), folder / "fig10_rbf_estimate.png"),
+        save_figure(pl.plot_fuzzy_parameters(fc), folder / "fig11_theta.png"),
+        save_figure(pl.plot_tracking_errors(
+            [runs["bpidgsmc"], *adj.values()],
+            title="Fig. 6, adjusted run: tracking errors (BPIDGSMC unchanged)"),
+            folder / "fig06_tracking_errors_adjusted.png"),
+        save_figure(pl.plot_control(adj["nbpidgsmfc"], title="Fig. 7, adjusted run: control "
+                                "inputs, NBPIDGSMFC"), folder / "fig07_control_adjusted.png"),
+        save_figure(pl.plot_surfaces(list(adj.values()), title="Fig. 9, adjusted run: sliding "
+                                 "surfaces"), folder / "fig09_surfaces_adjusted.png"),
+        save_figure(pl.plot_estimate(adj["nbpidgsmfc"], title="Fig. 10, adjusted run: Gamma(X) "
+                                 "and its RBF estimate, NBPIDGSMFC"),
+                folder / "fig10_rbf_estimate_adjusted.png"),
+        save_figure(pl.plot_fuzzy_parameters(adj["nbpidgsmfc"], title="Fig. 11, adjusted run: "
+                                         "fuzzy parameters"),
+                folder / "fig11_theta_adjusted.png"),
+    ]
+    settings = rep.scenario.settings
+    metrics = {kind: resp.metrics for kind, resp in runs.items()}
+    metrics["adjusted"] = {
+        "changes": {k: {n: (list(v) if isinstance(v, tuple) else v) for n, v in c.items()}
+                    for k, c in ADJUSTMENTS.items()},
+        **{kind: resp.metrics for kind, resp in adj.items()},
+    }
+    metrics["diverged"] = {
+        name: (adj[name.split()[-1]] if name.startswith("adjusted") else runs[name]).message
+        for name in rep.diverged
+    }
+    metrics["claims"] = [
+        {k: v[k] for k in ("key", "claim", "figure", "criterion", "holds", "holds_adjusted")}
+        for v in rep.verdicts
+    ]
+    metrics["settings"] = {"t_final": settings.t_final, "step": settings.step,
+                           "method": settings.method, "engine": settings.engine,
+                           "transient": settings.transient,
+                           "sample_time": rep.scenario.disturbance.sample_time,
+                           "seed": rep.scenario.disturbance.seed}
+    written.append(write_json(folder / "metrics.json", metrics))
+    report = folder / "report.md"
+    report.write_text(report_markdown(rep), encoding="utf-8")
+    written.append(report)
+    return written
+
+
+def write_analysis(analysis: Analysis, folder: Path) -> list[Path]:
+    """Write the figures, ``analysis.json`` and ``samples.csv`` into a folder.
+
+    Parameters
+    ----------
+    analysis : Analysis
+        From :func:`analyze`.
+    folder : pathlib.Path
+        An existing folder (the temporary one of :func:`gyroctl.app.folders.output_folder`).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+    """
+    from gyroctl import plotting as pl
+    from gyroctl.app.formats import save_figure
+
+    folder = Path(folder)
+    files = [
+        save_figure(pl.plot_plant_bode(analysis.plant.response), folder / "plant_bode.png"),
+        save_figure(pl.plot_singular_values(analysis.plant, analysis.loops),
+                folder / "singular_values.png"),
+        save_figure(pl.plot_disk_margins(analysis.loops), folder / "disk_margins.png"),
+        save_figure(pl.plot_pole_migration(analysis.plant.pole_migration),
+                folder / "pole_migration.png"),
+        save_figure(pl.plot_margin_distributions(analysis.uncertainty),
+                folder / "margin_distributions.png"),
+    ]
+    header, cols = analysis.uncertainty.table()
+    files.append(write_csv(folder / "samples.csv", header, cols))
+    files.append(write_json(folder / "analysis.json", analysis.as_dict()))
+    return files
+
+
+def summary_lines(analysis: Analysis) -> list[str]:
+    """A few lines for the terminal: plant norm, each loop, the uncertainty verdict.
+
+    Parameters
+    ----------
+    analysis : Analysis
+        From :func:`analyze`.
+
+    Returns
+    -------
+    list of str
+    """
+    def num(v, spec=".4g"):
+        # A figure that is undefined (an unstable loop) reads "null", as in the JSON.
+        return fmt(v if v is None or np.isfinite(v) else None, spec, missing="null")
+
+    lines = [f"plant: H-infinity norm u -> q {num(analysis.plant.hinf_norm)} "
+             f"({analysis.plant.omega.size} grid points)"]
+    for kind, a in analysis.loops.items():
+        d = a.as_dict()
+        lines.append(
+            f"  {kind:<11} stable: {str(d['stable']).lower():<5} disk margin "
+            f"{num(d['disk_margin'])} ({num(d['disk_gain_margin_db'], '.3g')} dB, "
+            f"{num(d['disk_phase_margin_deg'], '.3g')} deg), |e/d|inf "
+            f"{num(d['hinf_d_to_e'])}")
+    u = analysis.uncertainty
+    w = u.worst_case()
+    lines.append(f"uncertainty: {u.count} plants, robustly stable (sampled): "
+                 f"{str(u.robustly_stable_sampled).lower()}; worst: {w['loop']} disk "
+                 f"margin {num(w['disk_margin'])} ({w['origin']} {w['index']})")
+    return lines
