@@ -30,9 +30,11 @@ def test_hinf_bound_agrees_with_python_control_on_the_nominal_loops(kind):
     res = hinf_bound_check(design, boundary_layer=1.0)
     assert res.feasible
     loop = linear_loop(design, boundary_layer=1.0)
-    # Independent: python-control's H-infinity norm (slycot); the issue asks for 1 %.
+    # Independent: python-control's H-infinity norm (slycot). Measured agreement 3.7e-6
+    # relative (the certified bound sits just above the norm).
     expected = control.norm(loop.disturbance_to_error(), p="inf")
-    assert res.value == pytest.approx(expected, rel=0.01)
+    assert res.value == pytest.approx(expected, rel=2e-5)
+    assert res.value >= expected * (1 - 1e-9)  # a bound, not below the norm
 
 
 def test_robust_stability_is_bounded_by_the_slowest_vertex():

@@ -205,7 +205,9 @@ def test_disk_margin_of_a_loop_with_analytic_margin():
     alpha = _disk_alpha(k)
     # Refinement around the grid minimum: within 1e-5 (docstring bound 1e-4).
     assert dm.alpha == pytest.approx(alpha, rel=1e-5)
-    assert dm.frequency == pytest.approx(math.sqrt(k), rel=1e-2)
+    # The margin is attained at x = w^2 = k (closed form above); the refinement puts the
+    # grid's minimum there to rounding (measured: exact).
+    assert dm.frequency == pytest.approx(math.sqrt(k), rel=1e-6)
     # Balanced disk: gain interval [(1 - a/2)/(1 + a/2), (1 + a/2)/(1 - a/2)], phase
     # margin 2 atan(a/2) (Seiler, Packard and Gahinet 2020, Sec. 3).
     assert dm.gain_margin_db == pytest.approx(_db((1 + alpha / 2) / (1 - alpha / 2)), rel=1e-4)

@@ -75,8 +75,9 @@ def test_hinf_bound_agrees_with_python_control(seed):
     d = 0.1 * rng.standard_normal((p, m))
     res = hinf_bound_lmi(a, b, c, d)
     assert res.feasible
-    # Independent: python-control's H-infinity norm (slycot ab13dd); the issue asks 1 %.
-    assert res.value == pytest.approx(control.norm(control.ss(a, b, c, d), p="inf"), rel=0.01)
+    # Independent: python-control's H-infinity norm (slycot ab13dd). Measured agreement
+    # 7e-7 relative over these seeds (the bisection's and the verification margins).
+    assert res.value == pytest.approx(control.norm(control.ss(a, b, c, d), p="inf"), rel=5e-6)
 
 
 def test_hinf_bound_of_an_unstable_system_is_infeasible():

@@ -96,23 +96,25 @@ def test_bpidgsmc_without_disturbance_slides_from_t0_and_follows_reduced_dynamic
     peak = np.max(np.abs(expected), axis=1)
     assert peak[0] == pytest.approx(0.0297, abs=5e-5)  # docs/theory.md §3
     e = pair(resp, "e")
-    # 2 % of each axis's peak: the residual chattering of S (<= rho h) filtered by
-    # s / (2 s^2 + 110 s + 10), whose gain is at most 1/110.
+    # The residual chattering of S (<= rho h) filtered by s / (2 s^2 + 110 s + 10),
+    # whose gain is at most 1/110: measured 2.5e-4 of each axis's peak. 1e-3 of the
+    # peak, below the slow tail of the curve itself (3.2e-3 of the peak after t = 1),
+    # so that a wrong tail cannot pass.
     for axis in range(2):
-        np.testing.assert_allclose(e[axis], expected[axis], rtol=0, atol=0.02 * peak[axis])
+        np.testing.assert_allclose(e[axis], expected[axis], rtol=0, atol=1e-3 * peak[axis])
 
 
 def test_boundary_layer_follows_reduced_dynamics_closely():
-    # docs/theory.md §3: with phi = 0.1 the BPIDGSMC reproduces the curve (0.2 % at
-    # t = 20). Inside the layer u_sw = rho S / phi is a fast stable pole (rate 1000),
-    # so S stays near zero; 0.5 % of the peak over [0, 5].
+    # docs/theory.md §3: with phi = 0.1 the BPIDGSMC reproduces the curve. Inside the
+    # layer u_sw = rho S / phi is a fast stable pole (rate 1000), so S stays near zero:
+    # measured 2.9e-5 of the peak over [0, 5]; 1e-4, far below the tail (3.2e-3).
     design = ControllerDesign(kind="bpidgsmc", boundary_layer=0.1)
     resp = simulate(design, disturbance=NONE, t_final=5.0, step=H)
     expected = reduced_error(resp.time, [-2 * 6.17, -2 * 5.11])
     peak = np.max(np.abs(expected), axis=1)
     e = pair(resp, "e")
     for axis in range(2):
-        np.testing.assert_allclose(e[axis], expected[axis], rtol=0, atol=5e-3 * peak[axis])
+        np.testing.assert_allclose(e[axis], expected[axis], rtol=0, atol=1e-4 * peak[axis])
 
 
 @pytest.mark.parametrize("kind", ["bpidgsmc", "nbpidgsmfc"])
@@ -369,7 +371,9 @@ def test_large_disturbance_on_fuzzy_law_gives_a_response():
     resp = simulate("nbpidgsmfc", disturbance=Disturbance(kind="constant", value=(1000.0, 0.0)),
                     t_final=2.0)
     assert isinstance(resp, ClosedLoopResponse)
-    assert resp.diverged or np.all(np.isfinite(resp.y))
+    # It completes, finite, and the underflow region was reached (|S| > 146).
+    assert not resp.diverged and np.all(np.isfinite(resp.y))
+    assert np.abs(resp.signal("s[0]")).max() > 146
 
 
 # -- 8. settings validation --------------------------------------------------------------
