@@ -44,6 +44,7 @@ _LAZY = {
     "Reference": "gyroctl.sources",
     "Disturbance": "gyroctl.sources",
     "closed_loop": "gyroctl.systems",
+    "initial_state": "gyroctl.systems",
     "controller_nlsys": "gyroctl.systems",
     "bpidgsmc": "gyroctl.systems",
     "nbpidgsmc": "gyroctl.systems",

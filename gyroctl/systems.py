@@ -39,6 +39,7 @@ __all__ = [
     "closed_loop",
     "controller_nlsys",
     "disturbance_source",
+    "initial_state",
     "nbpidgsmc",
     "nbpidgsmfc",
     "reference_source",
@@ -350,25 +351,34 @@ def closed_loop(
     control.InterconnectedSystem
         Inputs ``d[0], d[1], omega_z``; outputs ``q, dq, qd, dqd, ddqd, u`` and the
         controller's outputs; states the plant's (``gyroscope_q[0]`` ...) then the
-        controller's. A simulation with :func:`control.input_output_response` starts
-        from ``X0 = [x0, controller.initial_state]`` (not zero: the fuzzy parameters
-        start at ``theta0``) and needs ``U`` to carry ``omega_z``.
+        controller's.
+
+    Notes
+    -----
+    To simulate it with :func:`control.input_output_response`:
+
+    * ``U`` must carry ``omega_z`` (the loop takes the rate as an input), as well as
+      ``d[0]``, ``d[1]``;
+    * start from ``X0 = gyroctl.initial_state(loop)``, not from ``X0 = 0``: the
+      controller's state does not start at zero (NBPIDGSMFC's fuzzy parameters start
+      at ``theta0``), so ``X0 = 0`` simulates another controller;
+    * ``control.linearize`` of a loop with hard switching (``rho S / |S|``) is
+      meaningless (its Jacobian at ``S = 0`` does not exist, and the result has
+      spurious right-half-plane poles): use :func:`gyroctl.analysis.linear_loop`,
+      which linearises each law as documented.
+
+    :func:`gyroctl.simulate` runs the same loop with a fixed step and held disturbance
+    samples.
 
     Examples
     --------
-    >>> import control
-    >>> import numpy as np
-    >>> from gyroctl import ControllerDesign
-    >>> from gyroctl.systems import closed_loop
-    >>> loop = closed_loop(ControllerDesign(kind="bpidgsmc", boundary_layer=1.0))
-    >>> loop.input_labels
-    ['d[0]', 'd[1]', 'omega_z']
-    >>> loop.nstates  # the plant's 4, then BPIDGSMC's two integrals (zero at t = 0)
-    6
-    >>> t = np.linspace(0.0, 0.5, 51)
-    >>> resp = control.input_output_response(loop, t, U=[0.0, 0.0, 0.1], X0=np.zeros(6))
-    >>> resp.outputs.shape  # q, dq, qd, dqd, ddqd, u and s, gamma_hat, u_sw: 2 each
-    (18, 51)
+    >>> import control, numpy as np, gyroctl
+    >>> loop = gyroctl.closed_loop("bpidgsmc")
+    >>> T = np.linspace(0.0, 0.1, 101)
+    >>> U = np.vstack([np.zeros((2, T.size)), np.full(T.size, 0.1)])  # d[0], d[1], omega_z
+    >>> resp = control.input_output_response(loop, T, U, gyroctl.initial_state(loop))
+    >>> resp.outputs.shape[1]
+    101
     """
     reference = reference or Reference()
     plant = as_dimensionless(plant)
@@ -379,9 +389,59 @@ def closed_loop(
     ctrl_sys = controller_nlsys(controller, name="controller")
     ref_sys = reference_source(reference, name="reference")
     outputs = [*STATE_NAMES, *REFERENCE_OUTPUTS, "u[0]", "u[1]", *controller.output_names]
-    return control.interconnect(
+    loop = control.interconnect(
         [plant_sys, ctrl_sys, ref_sys],
         inputs=["d[0]", "d[1]", "omega_z"],
         outputs=outputs,
         name=name,
     )
+    # What initial_state needs: the plant state the offset was computed for, and the
+    # controller's own initial state.
+    loop.gyroctl_initial = (np.asarray(x0, dtype=float).copy(), controller.initial_state.copy())
+    return loop
+
+
+def initial_state(loop, x0=None) -> np.ndarray:
+    """The ``X0`` with which :func:`control.input_output_response` of a
+    :func:`closed_loop` starts where :func:`gyroctl.simulate` does.
+
+    Parameters
+    ----------
+    loop : control.InterconnectedSystem
+        A loop from :func:`closed_loop`.
+    x0 : sequence of 4 floats, optional
+        The plant's initial state ``[q0, q1, dq0, dq1]`` [-]; default the one the loop
+        was built with (zero by default), whose global offset the controller holds.
+
+    Returns
+    -------
+    numpy.ndarray
+        The plant state, then the controller's initial state (``theta_hat(0) =
+        theta0`` for NBPIDGSMFC, not zero), in the loop's state order.
+
+    Raises
+    ------
+    ParameterError
+        For a loop that :func:`closed_loop` did not build, or an ``x0`` other than the
+        loop's (build the loop with ``closed_loop(..., x0=x0)`` instead).
+
+    Examples
+    --------
+    >>> import gyroctl
+    >>> loop = gyroctl.closed_loop("nbpidgsmfc")
+    >>> gyroctl.initial_state(loop)[-6:]  # theta_hat(0) = theta0 on each axis
+    array([-100.,    0.,  100., -100.,    0.,  100.])
+    """
+    info = getattr(loop, "gyroctl_initial", None)
+    if info is None:
+        raise ParameterError("loop", getattr(loop, "name", loop),
+                             "be a loop built by gyroctl.closed_loop")
+    built, xc0 = info
+    if x0 is not None:
+        x0 = np.asarray(x0, dtype=float)
+        if x0.shape != (4,) or not np.array_equal(x0, built):
+            raise ParameterError("x0", x0.tolist(), f"be the initial state the loop was "
+                                 f"built with, {built.tolist()} (its global offset puts it "
+                                 "on the surface); build the loop with closed_loop(..., "
+                                 "x0=x0)")
+    return np.concatenate([built, xc0])

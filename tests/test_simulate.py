@@ -26,7 +26,7 @@ from gyroctl.simulation import (
     simulate,
 )
 from gyroctl.sources import Disturbance, Reference, seed_sequence
-from gyroctl.systems import closed_loop
+from gyroctl.systems import closed_loop, initial_state
 
 # Most runs here are short: they check trajectories, not the steady-state metrics, so
 # the warning that t_final <= transient leaves those null is expected (its own test is
@@ -223,7 +223,9 @@ def test_input_output_response_agrees_with_simulate(design):
         sys = closed_loop(design, x0=x0)
     t = np.linspace(0.0, 1.0, 1001)
     u = np.vstack([np.zeros((2, t.size)), np.full(t.size, PAPER_DIMENSIONLESS.omega_z)])
-    x_init = np.concatenate([x0, design.initial_state()])
+    x_init = initial_state(sys)
+    # The controller's part is its own initial state (theta_hat(0) = theta0), not zero.
+    np.testing.assert_array_equal(x_init, np.concatenate([x0, design.initial_state()]))
     ref = control.input_output_response(
         sys, t, u, x_init,
         solve_ivp_kwargs=dict(rtol=1e-8, atol=1e-10, max_step=1e-2),
@@ -496,3 +498,25 @@ def test_simulated_metrics_match_their_definitions():
     np.testing.assert_allclose(pair(resp, "gamma"),
                                gamma_of(PAPER_DIMENSIONLESS, pair(resp, "q"), pair(resp, "dq")),
                                rtol=1e-13, atol=1e-10)
+
+
+def test_initial_state_is_the_loops_and_zero_is_another_controller():
+    design = ControllerDesign(kind="nbpidgsmfc")
+    loop = closed_loop(design)
+    t = np.linspace(0.0, 0.5, 501)
+    u = np.vstack([np.zeros((2, t.size)), np.full(t.size, PAPER_DIMENSIONLESS.omega_z)])
+    opts = {"solve_ivp_kwargs": dict(rtol=1e-8, atol=1e-10, max_step=1e-2)}
+    right = control.input_output_response(loop, t, u, initial_state(loop), **opts)
+    wrong = control.input_output_response(loop, t, u, np.zeros(loop.nstates), **opts)
+    sim = simulate(design, disturbance=NONE, t_final=0.5, step=H)
+    q = [right.outputs[right.output_labels.index(n)] for n in ("q[0]", "q[1]")]
+    q0 = [wrong.outputs[wrong.output_labels.index(n)] for n in ("q[0]", "q[1]")]
+    # From initial_state: simulate's trajectory to the integrators' agreement (the
+    # tolerance of the test above). From X0 = 0 the fuzzy term starts at theta = 0:
+    # another controller, off by far more.
+    np.testing.assert_allclose(pair(sim, "q"), q, rtol=0, atol=2e-6)
+    assert np.abs(pair(sim, "q") - np.array(q0)).max() > 1e-3
+    with pytest.raises(ParameterError, match="x0"):
+        initial_state(loop, x0=(0.1, 0.0, 0.0, 0.0))
+    with pytest.raises(ParameterError, match="loop"):
+        initial_state(control.ss(-1.0, 1.0, 1.0, 0.0))
