@@ -104,12 +104,14 @@ def check_names(design: ControllerDesign) -> tuple[str, ...]:
     Returns
     -------
     tuple of str
-        ``surface_decay``, ``robust_stability``, ``hinf_bound``, then
-        ``switching_gain`` (fixed switching) or ``fuzzy_band`` (fuzzy switching).
+        ``surface_decay`` (for the kinds on the paper's surface), ``robust_stability``
+        and ``hinf_bound`` (every kind with a linearisation), then ``switching_gain``
+        (fixed switching) or ``fuzzy_band`` (fuzzy switching).
     """
-    switching = design.implementation.switching
-    last = {"fixed": ("switching_gain",), "fuzzy": ("fuzzy_band",)}.get(switching, ())
-    return ("surface_decay", "robust_stability", "hinf_bound", *last)
+    kind = design.implementation
+    last = {"fixed": ("switching_gain",), "fuzzy": ("fuzzy_band",)}.get(kind.switching, ())
+    first = ("surface_decay",) if kind.surface else ()
+    return (*first, "robust_stability", "hinf_bound", *last)
 
 
 def surface_matrix(design: ControllerDesign) -> np.ndarray:

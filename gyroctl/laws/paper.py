@@ -506,7 +506,7 @@ class PaperKind(ControllerKind):
         text = (_LINEAR_COMMON + (_LINEAR_FIXED if switching == "fixed" else _LINEAR_FUZZY)
                 + (_LINEAR_MODEL if estimate == "model" else _LINEAR_RBF))
         super().__init__(name, law, OUTPUT_NAMES, estimate=estimate, switching=switching,
-                         linearisation=text)
+                         linearisation=text, surface=True)
 
     def n_features(self, design) -> int:
         """Number of RBF features ``L`` (nodes, plus 4 linear features if enabled).

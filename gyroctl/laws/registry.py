@@ -50,17 +50,21 @@ class ControllerKind(abc.ABC):
         Its switching term: ``rho S / max(|S|, phi)``, the adaptive fuzzy term, or none.
     linearisation : str or None
         How :meth:`linear_controller` linearises the law (written in ``analysis.json``).
+    surface : bool
+        Whether the law slides on the paper's PID surface (17), so that the surface
+        checks apply (``c1``, ``lambda1``, ``lambda2``).
     """
 
     def __init__(self, name: str, law, output_names: tuple[str, ...], *,
                  estimate: str = "none", switching: str = "none",
-                 linearisation: str | None = None):
+                 linearisation: str | None = None, surface: bool = False):
         self.name = name
         self.law = law
         self.output_names = tuple(output_names)
         self.estimate = estimate
         self.switching = switching
         self.linearisation = linearisation
+        self.surface = surface
 
     def __repr__(self) -> str:
         return f"<ControllerKind {self.name}>"

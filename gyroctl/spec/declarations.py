@@ -139,6 +139,27 @@ TABLES = (
             Param("theta0", (-100.0, 0.0, 100.0), "vector", "initial fuzzy parameters "
                   "theta_hat(0) (NM, ZO, PM) on each axis", "force units", length=3,
                   symbol=r"\hat\theta(0)"),
+            # Baselines. pid: a triple pole at -20 of e'' = -(kp e + ki int(e) + kd e'),
+            # the error dynamics once the nominal model is cancelled.
+            Param("kp", 1200.0, "float", "PID proportional gain (triple pole at -20: "
+                  "3 a^2)", "1/time unit^2", check=non_negative),
+            Param("ki", 8000.0, "float", "PID integral gain (a^3, a = 20)", "1/time unit^3",
+                  check=non_negative),
+            Param("kd", 60.0, "float", "PID derivative gain (3 a, a = 20)", "1/time unit",
+                  check=non_negative),
+            Param("derivative_filter", 2e-3, "float", "time constant of the PID's "
+                  "first-order derivative filter (1/25 of the closed loop's 1/a)",
+                  "time units", check=positive),
+            # smc: Slotine and Li, s = e' + slope e, u_sw = eta sat(s / boundary_layer).
+            Param("slope", 20.0, "float", "SMC surface slope: e decays as exp(-slope t) on "
+                  "s = e' + slope e = 0", "1/time unit", check=positive),
+            Param("eta", 45.0, "float", "SMC switching gain: 1.5 times the 3-sigma bound "
+                  "(30) of the paper's disturbance", "force units", check=non_negative),
+            # lqr: LQ servo on [int(e), e, e'] of the nominal model.
+            Param("q_weights", (1e8, 1e6, 1e2), "vector", "LQR state weights on int(e), e "
+                  "and e' (each axis)", "-", check=non_negative, length=3),
+            Param("r_weight", 1.0, "float", "LQR control weight (each axis)", "-",
+                  check=positive),
         ),
     ),
     Table(
@@ -308,6 +329,17 @@ CONTROLLER_KINDS = (
     Variant("nbpidgsmfc", "NBPIDGSMFC", "with the RBF estimate and an adaptive fuzzy "
             "switching term (Sec. III-C)", _SURFACE + _RBF + _FUZZY,
             runtime="gyroctl.laws.nbpidgsmfc:KIND"),
+    Variant("pid", "PID", "baseline: computed-torque PID per axis (nominal model and "
+            "reference acceleration fed forward), filtered derivative",
+            ("controller.kp", "controller.ki", "controller.kd",
+             "controller.derivative_filter"), runtime="gyroctl.laws.pid:KIND"),
+    Variant("smc", "SMC", "baseline: conventional sliding mode (Slotine and Li), "
+            "equivalent control from the nominal model",
+            ("controller.slope", "controller.eta", "controller.boundary_layer",
+             "analysis.boundary_layer"), runtime="gyroctl.laws.smc:KIND"),
+    Variant("lqr", "LQR", "baseline: LQ servo with integral action on the nominal model, "
+            "reference feedforward", ("controller.q_weights", "controller.r_weight"),
+            runtime="gyroctl.laws.lqr:KIND"),
 )
 """The built-in controller kinds and the keys each one uses."""
 
