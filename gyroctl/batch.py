@@ -20,6 +20,7 @@ from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
+import control
 import numpy as np
 
 from gyroctl.engine import run_loop
@@ -203,7 +204,12 @@ def simulate_batch(
         traj = {name: np.full((n_runs, 2, n_keep), np.nan) for name in ("q", "e", "u")}
 
     def one(i: int) -> None:
-        c = as_design(controllers[i])
+        c = controllers[i]
+        if isinstance(c, control.InputOutputSystem):
+            raise ParameterError("controller", c.name, "be a kind, a ControllerDesign or "
+                                 "a compiled Controller: simulate_batch runs the fast "
+                                 "engine (run a python-control system with simulate)")
+        c = as_design(c)
         plant = plant_list[i]
         if isinstance(c, ControllerDesign):
             c = c.controller(x0_arr[i], reference, plant=plant)

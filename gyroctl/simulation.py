@@ -42,7 +42,12 @@ from gyroctl.parameters import (
 from gyroctl.plant import STATE_NAMES
 from gyroctl.sources import Disturbance, Reference
 from gyroctl.spec import SPEC, record
-from gyroctl.systems import REFERENCE_OUTPUTS, closed_loop
+from gyroctl.systems import (
+    REFERENCE_OUTPUTS,
+    SystemController,
+    as_system_controller,
+    closed_loop,
+)
 
 __all__ = [
     "ENGINES",
@@ -185,8 +190,8 @@ class ClosedLoopResponse(control.TimeResponseData):
         return self
 
 
-def resolve_controller(controller, *, plant, reference, x0) -> Controller:
-    """The :class:`Controller` to run for a kind, a design or a controller.
+def resolve_controller(controller, *, plant, reference, x0):
+    """The controller to run for a kind, a design, a controller or a python-control system.
 
     Parameters
     ----------
@@ -201,10 +206,12 @@ def resolve_controller(controller, *, plant, reference, x0) -> Controller:
 
     Returns
     -------
-    Controller
+    Controller or gyroctl.systems.SystemController
     """
     if controller is None:
         controller = ControllerDesign()
+    if isinstance(controller, control.InputOutputSystem):
+        return as_system_controller(controller)
     controller = as_design(controller)
     if isinstance(controller, ControllerDesign):
         return controller.controller(x0, reference, plant=plant)
@@ -311,11 +318,14 @@ def simulate(
 
     Parameters
     ----------
-    controller : Controller, ControllerDesign or str, optional
+    controller : Controller, ControllerDesign, str or a python-control system, optional
         The controller: a kind (``"bpidgsmc"``, ``"nbpidgsmc"``, ``"nbpidgsmfc"``, or
-        any registered kind) with its defaults, a :class:`ControllerDesign`, or any
-        :class:`Controller` (a user's law). Default: the paper's NBPIDGSMFC. A design
-        whose ``model`` is ``None`` takes ``plant`` as its nominal model.
+        any registered kind) with its defaults, a :class:`ControllerDesign`, any
+        :class:`Controller` (a user's compiled law), or a python-control system with
+        named signals (:func:`gyroctl.systems.as_system_controller`), which runs on the
+        python-control engine with the same fixed-step method and held disturbance.
+        Default: the paper's NBPIDGSMFC. A design whose ``model`` is ``None`` takes
+        ``plant`` as its nominal model.
     plant : PhysicalParameters or DimensionlessParameters
         The true plant.
     reference : Reference, optional
@@ -359,6 +369,14 @@ def simulate(
     true_plant = as_dimensionless(plant)
     x0 = np.asarray(settings.x0, dtype=float)
     ctrl = resolve_controller(controller, plant=true_plant, reference=reference, x0=x0)
+    if isinstance(ctrl, SystemController):
+        # A python-control system runs on python-control's engine: the fast engine
+        # needs a compiled law.
+        if "engine" in settings.given() and settings.engine == "fast":
+            raise ParameterError("engine", "fast", "be \"python-control\" for a python-"
+                                 "control system (the fast engine runs compiled laws: a "
+                                 "gyroctl.laws.Controller or a registered kind)")
+        settings = settings.replace(engine="python-control")
     # Every step of a single run is kept (plant, control, outputs, controller states),
     # about three times over once the response is built: refuse what would not fit.
     row = 8 * (4 + 2 + ctrl.n_outputs + ctrl.n_states + 16)

@@ -18,6 +18,8 @@ Signal names: plant ``q[i]``, ``dq[i]``, ``u[i]``, ``d[i]``, ``omega_z``; refere
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import control
 import numpy as np
 
@@ -34,7 +36,10 @@ from gyroctl.sources import Disturbance, Reference
 
 __all__ = [
     "CONTROLLER_INPUTS",
+    "LOOP_SIGNALS",
     "REFERENCE_OUTPUTS",
+    "SystemController",
+    "as_system_controller",
     "bpidgsmc",
     "closed_loop",
     "controller_nlsys",
@@ -49,6 +54,112 @@ REFERENCE_OUTPUTS = ("qd[0]", "qd[1]", "dqd[0]", "dqd[1]", "ddqd[0]", "ddqd[1]")
 """Outputs of the reference source: position, velocity and acceleration per axis."""
 CONTROLLER_INPUTS = (*STATE_NAMES, *REFERENCE_OUTPUTS)
 """Inputs of every controller: the measured plant state, then the reference."""
+LOOP_SIGNALS = (*CONTROLLER_INPUTS, "omega_z")
+"""The signals a user's controller system may take as inputs (any subset)."""
+
+
+@dataclass(frozen=True)
+class SystemController:
+    """A user's python-control system used as the controller of a loop.
+
+    Made by :func:`as_system_controller`, which checks the signal names. It carries
+    what the simulations need of a controller (names, states); the system itself runs
+    on python-control's engine only, since the fast engine needs a compiled law (a
+    :class:`~gyroctl.laws.Controller`).
+
+    Parameters
+    ----------
+    system : control.NonlinearIOSystem or control.StateSpace
+        The controller, its inputs named from :data:`LOOP_SIGNALS`, its outputs
+        ``u[0]``, ``u[1]`` and any others.
+    name : str
+        Its name (the system's own).
+    """
+
+    system: object
+    name: str
+
+    design = None
+    context = None
+
+    @property
+    def output_names(self) -> tuple[str, ...]:
+        """The outputs besides ``u[0]``, ``u[1]`` (kept as loop signals)."""
+        return tuple(n for n in self.system.output_labels if n not in ("u[0]", "u[1]"))
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        """The system's state names."""
+        return tuple(self.system.state_labels)
+
+    @property
+    def n_states(self) -> int:
+        """Number of states."""
+        return self.system.nstates
+
+    @property
+    def n_outputs(self) -> int:
+        """Number of outputs besides ``u``."""
+        return len(self.output_names)
+
+    @property
+    def initial_state(self) -> np.ndarray:
+        """Zero: a python-control system carries no initial state."""
+        return np.zeros(self.system.nstates)
+
+    @property
+    def state_layout(self):
+        """One block, ``xc``."""
+        from gyroctl.laws.layout import Layout
+
+        return Layout((("xc", self.n_states),))
+
+
+def as_system_controller(system) -> SystemController:
+    """Check a python-control system's signal names for use as a loop's controller.
+
+    Parameters
+    ----------
+    system : control.NonlinearIOSystem, control.StateSpace or control.TransferFunction
+        The controller (a transfer function is converted to a state space).
+
+    Returns
+    -------
+    SystemController
+
+    Raises
+    ------
+    ParameterError
+        For python-control's default names (``u[i]`` in, ``y[i]`` out: the message
+        shows the renaming), an input that is not a loop signal, or no ``u[0]`` and
+        ``u[1]`` among the outputs.
+    """
+    if isinstance(system, control.TransferFunction):
+        system = control.ss(system)
+    if not isinstance(system, control.InputOutputSystem):
+        raise ParameterError("controller", system, "be a python-control system")
+    inputs, outputs = list(system.input_labels), list(system.output_labels)
+    default_in = all(n.startswith("u[") for n in inputs)
+    default_out = all(n.startswith("y[") for n in outputs)
+    if default_in or default_out:
+        raise ParameterError(
+            "controller", system.name, "name its signals from the loop, not python-"
+            "control's defaults (inputs " + ", ".join(inputs) + "; outputs "
+            + ", ".join(outputs) + "): for example sys.update_names(inputs=['q[0]', "
+            "'q[1]', 'dq[0]', 'dq[1]', 'qd[0]', 'qd[1]', 'dqd[0]', 'dqd[1]', 'ddqd[0]', "
+            "'ddqd[1]'], outputs=['u[0]', 'u[1]']), or inputs=/outputs= when creating it")
+    unknown = [n for n in inputs if n not in LOOP_SIGNALS]
+    if unknown:
+        raise ParameterError("controller input", unknown[0],
+                             "be one of the loop's signals: " + ", ".join(LOOP_SIGNALS))
+    missing = [n for n in ("u[0]", "u[1]") if n not in outputs]
+    if missing:
+        raise ParameterError("controller output", missing[0],
+                             "be among the outputs (" + ", ".join(outputs) + ")")
+    for n in (*outputs, *system.state_labels):
+        if "." in n:
+            raise ParameterError("signal name", n, "not contain '.'")
+    return SystemController(system, system.name)
 
 
 class _Packer:
@@ -333,10 +444,13 @@ def closed_loop(
 
     Parameters
     ----------
-    controller : Controller, ControllerDesign or str, optional
+    controller : Controller, ControllerDesign, str or a python-control system, optional
         Default: the paper's NBPIDGSMFC. A kind takes its defaults. For a design, the
         global offset ``f0`` is computed from ``x0`` and the reference so that
         ``S(0) = 0``, and a ``model`` of ``None`` takes ``plant`` as the nominal model.
+        A python-control system (``NonlinearIOSystem``, ``StateSpace`` or
+        ``TransferFunction``) is connected by its signal names (see
+        :func:`as_system_controller`).
     plant : PhysicalParameters or DimensionlessParameters
         The true plant.
     reference : Reference, optional
@@ -382,11 +496,16 @@ def closed_loop(
     """
     reference = reference or Reference()
     plant = as_dimensionless(plant)
+    if isinstance(controller, control.InputOutputSystem):
+        controller = as_system_controller(controller)
     design = as_design(controller if controller is not None else ControllerDesign())
     if isinstance(design, ControllerDesign):
         controller = design.controller(x0, reference, plant=plant)
     plant_sys = gyroscope_nlsys(plant, name="gyroscope")
-    ctrl_sys = controller_nlsys(controller, name="controller")
+    if isinstance(controller, SystemController):
+        ctrl_sys = controller.system.copy(name="controller")
+    else:
+        ctrl_sys = controller_nlsys(controller, name="controller")
     ref_sys = reference_source(reference, name="reference")
     outputs = [*STATE_NAMES, *REFERENCE_OUTPUTS, "u[0]", "u[1]", *controller.output_names]
     loop = control.interconnect(
