@@ -9,7 +9,9 @@ final time):
 * ``max_error``: ``max |e_i|`` over ``t >= T0``;
 * ``iae``: ``integral |e_i| dt`` over the whole run (trapezoid);
 * ``control_rms``: ``sqrt(mean(u_i^2))`` over the whole run;
-* ``control_peak``: ``max |u_i|`` over the whole run;
+* ``control_peak``: ``max |u_i|`` over the whole run (for the paper's laws, the kick at
+  ``t = 0``);
+* ``control_rms_steady``, ``control_peak_steady``: the same over ``t >= T0``;
 * ``chattering_index``: the total variation of ``u_i`` per unit time over ``t >= T0``,
   ``sum |u_i[k+1] - u_i[k]| / (T - T0)``; it depends on the step, which every report
   states;
@@ -30,7 +32,8 @@ import numpy as np
 __all__ = ["METRIC_KEYS", "compute_metrics"]
 
 METRIC_KEYS = (
-    "rms_error", "max_error", "iae", "control_rms", "control_peak", "chattering_index",
+    "rms_error", "max_error", "iae", "control_rms", "control_peak", "control_rms_steady",
+    "control_peak_steady", "chattering_index",
     "reaching_time", "surface_peak", "dynamics_estimate_rms_error", "theta_drift",
 )
 
@@ -99,6 +102,8 @@ def compute_metrics(
         mask = steady & finite
         out["rms_error"] = _pair(np.sqrt(np.mean(e[:, mask] ** 2, axis=1)))
         out["max_error"] = _pair(np.max(np.abs(e[:, mask]), axis=1))
+        out["control_rms_steady"] = _pair(np.sqrt(np.mean(u[:, mask] ** 2, axis=1)))
+        out["control_peak_steady"] = _pair(np.max(np.abs(u[:, mask]), axis=1))
         span = t[mask][-1] - t[mask][0]
         if span > 0:
             out["chattering_index"] = _pair(

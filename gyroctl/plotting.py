@@ -15,6 +15,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 __all__ = [
+    "plot_comparison_bars",
+    "plot_comparison_overlays",
     "plot_control",
     "plot_disk_margins",
     "plot_estimate",
@@ -419,6 +421,7 @@ def plot_margin_distributions(result, *, title: str | None = None):
 
 
 # The Okabe-Ito palette: distinguishable with every common colour-vision deficiency.
+_PALETTE = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000")
 _VERDICT_COLOURS = {"feasible": "#009E73", "infeasible": "#D55E00", "unverified": "#E69F00",
                     "solver_error": "#CC79A7", "invalid": "#999999"}
 
@@ -500,3 +503,67 @@ def _gain_unit(key: str) -> str:
     from gyroctl.spec import SPEC
 
     return SPEC.param(f"controller.{key}").unit or "-"
+
+
+def plot_comparison_overlays(examples: dict, signal: str = "e", *,
+                             title: str | None = None):
+    """The same signal of several controllers, overlaid (run 0 of a comparison).
+
+    Parameters
+    ----------
+    examples : dict
+        Controller name -> :class:`~gyroctl.simulation.ClosedLoopResponse`.
+    signal : {"e", "u"}
+        The tracking error or the control.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    unit = "q0" if signal == "e" else "m omega0^2 q0"
+    name = "tracking error" if signal == "e" else "control"
+    return _compare(list(examples.values()), signal, f"{signal}_{{axis}} [{unit}]",
+                    title or f"{name}, run 0 of each controller")
+
+
+def plot_comparison_bars(comparison, metric: str = "rms_error", *,
+                         title: str | None = None):
+    """A metric of each controller as bars with their 95 % intervals, per axis.
+
+    Parameters
+    ----------
+    comparison : gyroctl.studies.compare.Comparison
+        The comparison.
+    metric : str
+        One of :data:`gyroctl.studies.compare.STATISTICS`.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, ax = plt.subplots(figsize=(7.5, 3.4), layout="constrained")
+    names = comparison.names
+    x = np.arange(len(names))
+    for k, axis in enumerate("xy"):
+        mean = np.array([np.nan if r[f"{metric}_{axis}_mean"] is None
+                         else r[f"{metric}_{axis}_mean"] for r in comparison.rows])
+        low = np.array([np.nan if r[f"{metric}_{axis}_low"] is None
+                        else r[f"{metric}_{axis}_low"] for r in comparison.rows])
+        high = np.array([np.nan if r[f"{metric}_{axis}_high"] is None
+                         else r[f"{metric}_{axis}_high"] for r in comparison.rows])
+        err = np.vstack([mean - low, high - mean])
+        ax.bar(x + (k - 0.5) * 0.38, mean, 0.36, yerr=np.nan_to_num(err), capsize=3,
+               color=_PALETTE[k], label=f"{axis} axis (mean, 95 % interval)")
+    ax.set_xticks(x, [_label(n) for n in names], fontsize=8, rotation=25, ha="right")
+    ax.set_yscale("log")
+    unit = {"rms_error": "q0", "chattering_index": "force units per time unit",
+            "reaching_time": "time units"}.get(metric, "m omega0^2 q0")
+    ax.set_ylabel(f"{metric} [{unit}]")
+    ax.set_title(title or f"{metric} over {comparison.runs + comparison.uncertain} runs",
+                 fontsize=10)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    return fig

@@ -326,6 +326,57 @@ def _cmd_gain_map(args) -> int:
     return ExitCode.OK
 
 
+def _cmd_compare(args) -> int:
+    from gyroctl.app.folders import output_folder, write_run_record
+    from gyroctl.app.reports import comparison_markdown, write_comparison
+    from gyroctl.spec import PAPER_KINDS
+    from gyroctl.studies.compare import compare
+
+    kinds = tuple(k for k in (args.kinds.split(",") if args.kinds else PAPER_KINDS) if k)
+    config = load_config(args.config, kinds=kinds)
+    users = [_load_user_controller(spec) for spec in args.controller]
+    with output_folder(args.out, force=args.force) as tmp:
+        result = compare(config, kinds, controllers=users, runs=args.runs,
+                         uncertain=args.uncertain)
+        write_comparison(result, tmp)
+        write_run_record(tmp, config, "compare", kinds=list(kinds),
+                         controllers=[getattr(u, "name", "user") for u in users],
+                         runs=args.runs, uncertain=args.uncertain,
+                         compare_wall_seconds=result.seconds)
+    if args.json:
+        print(dumps(result.as_dict()))
+    else:
+        sys.stdout.write(comparison_markdown(result))
+        print(f"compare: {len(result.rows)} controllers, {result.runs + result.uncertain} "
+              f"runs each ({result.seconds:.1f} s); wrote {args.out}")
+    return ExitCode.OK
+
+
+def _load_user_controller(spec: str):
+    """``FILE.py:NAME`` -> the object ``NAME`` of that file (a user's controller)."""
+    import importlib.util
+    from pathlib import Path
+
+    from gyroctl.errors import UserError
+
+    path, sep, name = spec.rpartition(":")
+    if not sep or not path.endswith(".py") or not name:
+        raise UserError(f"--controller {spec!r}: must be FILE.py:NAME")
+    file = Path(path)
+    if not file.is_file():
+        raise UserError(f"--controller {spec!r}: no such file {path!r}")
+    module_spec = importlib.util.spec_from_file_location(f"gyroctl_user_{file.stem}", file)
+    module = importlib.util.module_from_spec(module_spec)
+    try:
+        module_spec.loader.exec_module(module)
+    except Exception as exc:  # the user's file: report, do not crash
+        raise UserError(f"--controller {spec!r}: {path} fails to load "
+                        f"({type(exc).__name__}: {exc})") from None
+    if not hasattr(module, name):
+        raise UserError(f"--controller {spec!r}: {path} has no {name!r}")
+    return getattr(module, name)
+
+
 def _build_parser() -> _Parser:
     parser = _Parser(
         prog="gyroctl",
@@ -373,6 +424,22 @@ def _build_parser() -> _Parser:
     _add_config(p)
     _add_json(p)
     p.set_defaults(handler=_cmd_check_gains)
+
+    p = sub.add_parser("compare", help="several controllers on the same scenario: "
+                       "comparison.csv/.json/.md and figures")
+    _add_config(p)
+    p.add_argument("--kinds", default=None, metavar="K1,K2,...",
+                   help="registered kinds to compare (default: the paper's three)")
+    p.add_argument("--controller", action="append", default=[], metavar="FILE.py:NAME",
+                   help="a user's controller (python-control system or Controller) "
+                   "from a file; may be repeated")
+    p.add_argument("--runs", type=int, default=10,
+                   help="disturbance realisations, the same for every controller")
+    p.add_argument("--uncertain", type=int, default=0,
+                   help="more runs on plants sampled from [uncertainty]")
+    _add_out(p, None)
+    _add_json(p)
+    p.set_defaults(handler=_cmd_compare)
 
     p = sub.add_parser("gain-map", help="feasible region over two gains ([lmi.map])")
     _add_config(p)

@@ -16,7 +16,8 @@ from gyroctl.simulation import ClosedLoopResponse
 from gyroctl.studies.analysis import Analysis
 from gyroctl.studies.reproduce import ADJUSTMENTS, Reproduction
 
-__all__ = ["report_markdown", "summary_lines", "write_analysis", "write_reproduction"]
+__all__ = ["comparison_markdown", "report_markdown", "summary_lines", "write_analysis",
+           "write_comparison", "write_reproduction"]
 
 
 _TABLE_ROWS = (
@@ -289,3 +290,83 @@ def summary_lines(analysis: Analysis) -> list[str]:
                  f"{str(u.robustly_stable_sampled).lower()}; worst: {w['loop']} disk "
                  f"margin {num(w['disk_margin'])} ({w['origin']} {w['index']})")
     return lines
+
+
+def comparison_markdown(comparison) -> str:
+    """The Markdown table of ``gyroctl compare``: one row per controller.
+
+    Parameters
+    ----------
+    comparison : gyroctl.studies.compare.Comparison
+        The comparison.
+
+    Returns
+    -------
+    str
+    """
+    def cell(row, key):
+        mean = [row[f"{key}_{a}_mean"] for a in "xy"]
+        low = [row[f"{key}_{a}_low"] for a in "xy"]
+        high = [row[f"{key}_{a}_high"] for a in "xy"]
+        return "; ".join(f"{fmt(m, '.3g')} [{fmt(lo, '.3g')}, {fmt(hi, '.3g')}]"
+                         for m, lo, hi in zip(mean, low, high, strict=True))
+
+    n = comparison.runs + comparison.uncertain
+    lines = [
+        "# Comparison of controllers", "",
+        f"Every controller on the same scenario: {comparison.runs} disturbance "
+        f"realisations (the same for all) and {comparison.uncertain} runs on plants "
+        f"sampled from [uncertainty], {n} in all. Each cell [x; y]: the mean over the "
+        "runs and its 95 % Student-t interval; steady-state figures after the "
+        "transient.", "",
+        "| controller | engine | rms error | peak error (worst) | rms control | peak "
+        "control | chattering index | reaching time | disk margin | H-inf d->e | "
+        "check-gains | diverged |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for row in comparison.rows:
+        lines.append(
+            f"| {row['controller']} | {row['engine']} | {cell(row, 'rms_error')} | "
+            f"{fmt([row['max_error_x'], row['max_error_y']], '.3g')} | "
+            f"{cell(row, 'control_rms_steady')} | {cell(row, 'control_peak_steady')} | "
+            f"{cell(row, 'chattering_index')} | {cell(row, 'reaching_time')} | "
+            f"{fmt(row['disk_margin'], '.3g')} | {fmt(row['hinf_d_to_e'], '.3g')} | "
+            f"{row['check_gains'] or '-'} | {row['diverged']} of {row['runs']} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_comparison(comparison, folder: Path) -> list[Path]:
+    """Write ``comparison.csv``, ``comparison.json``, ``comparison.md`` and the figures.
+
+    Parameters
+    ----------
+    comparison : gyroctl.studies.compare.Comparison
+        The comparison.
+    folder : pathlib.Path
+        An existing folder (the temporary one of
+        :func:`gyroctl.app.folders.output_folder`).
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    from gyroctl import plotting as pl
+    from gyroctl.app.formats import save_figure, write_table
+
+    folder = Path(folder)
+    header = list(comparison.rows[0])
+    written = [
+        write_table(folder / "comparison.csv", header,
+                    ([row[k] for k in header] for row in comparison.rows)),
+        write_json(folder / "comparison.json", comparison.as_dict()),
+        save_figure(pl.plot_comparison_overlays(comparison.examples, "e"),
+                    folder / "errors.png"),
+        save_figure(pl.plot_comparison_overlays(comparison.examples, "u"),
+                    folder / "controls.png"),
+        save_figure(pl.plot_comparison_bars(comparison, "rms_error"),
+                    folder / "rms_error.png"),
+    ]
+    md = folder / "comparison.md"
+    md.write_text(comparison_markdown(comparison), encoding="utf-8")
+    written.append(md)
+    return written
