@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from gyroctl import PAPER_DIMENSIONLESS, ParameterError
+from gyroctl.analysis import analyze_loop, system_loop
 from gyroctl.batch import simulate_batch
 from gyroctl.laws import Controller
 from gyroctl.simulation import simulate
@@ -116,3 +117,27 @@ def test_names_are_checked_and_the_fast_engine_is_refused():
     with pytest.raises(ParameterError, match="simulate_batch runs the fast engine"):
         simulate_batch(make_user_system(), 2)
     assert "omega_z" in LOOP_SIGNALS
+
+
+def test_linear_analysis_of_a_users_systems():
+    # Nonlinear: control.linearize at zero. Inside the boundary layer the law is
+    # u = M q' + K q - LAM q' - (ETA/PHI)(q' + LAM q), so each axis closes as
+    # s^2 + (LAM + ETA/PHI) s + LAM ETA/PHI (closed form: the model cancels).
+    loop = system_loop(make_user_system())
+    kappa = ETA / PHI
+    roots = np.roots([1.0, LAM + kappa, LAM * kappa])
+    np.testing.assert_allclose(np.poly(loop.poles).real,
+                               np.poly(np.concatenate([roots, roots])).real, rtol=1e-9)
+    assert loop.kind == "user_smc" and "control.linearize" in loop.linearisation
+    assert analyze_loop(loop).stable
+    # LTI, D only: u = -kp q - kd q' about a zero reference. The closed loop is
+    # [[0, I], [-K - kp I, -M - kd I]] (numpy, from Eq. (4)).
+    kp, kd = 900.0, 60.0
+    d = np.zeros((2, 10))
+    for i in range(2):
+        d[i, i], d[i, 2 + i] = -kp, -kd
+    lti = control.ss(np.zeros((0, 0)), np.zeros((0, 10)), np.zeros((2, 0)), d,
+                     inputs=INPUTS, outputs=["u[0]", "u[1]"], name="pd")
+    a = np.block([[np.zeros((2, 2)), np.eye(2)], [-K - kp * np.eye(2), -M - kd * np.eye(2)]])
+    np.testing.assert_allclose(np.poly(system_loop(lti).poles).real,
+                               np.poly(np.linalg.eigvals(a)).real, rtol=1e-9)

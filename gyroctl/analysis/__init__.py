@@ -38,6 +38,7 @@ from gyroctl.analysis.linearisation import (
     linear_controller,
     linear_loop,
     switching_slope,
+    system_loop,
 )
 from gyroctl.analysis.lmi import CheckResult, decay_rate_lmi, hinf_bound_lmi, max_decay_rate
 from gyroctl.analysis.loops import LoopAnalysis, analyze_loop
@@ -96,5 +97,6 @@ __all__ = [
     "surface_matrix",
     "switching_gain_check",
     "switching_slope",
+    "system_loop",
     "verdict",
 ]

@@ -50,7 +50,8 @@ from gyroctl.parameters import DimensionlessParameters, PhysicalParameters, as_d
 from gyroctl.plant import gyroscope_statespace
 from gyroctl.spec import PAPER_KINDS
 
-__all__ = ["LinearLoop", "design_loops", "linear_controller", "linear_loop", "switching_slope"]
+__all__ = ["LinearLoop", "design_loops", "linear_controller", "linear_loop", "switching_slope",
+           "system_loop"]
 
 _Q = ("q[0]", "q[1]")
 _U = ("u[0]", "u[1]")
@@ -109,8 +110,9 @@ class LinearLoop:
 
     Parameters
     ----------
-    design : ControllerDesign
-        The controller design (its ``model`` is the nominal plant).
+    design : ControllerDesign or None
+        The controller design (its ``model`` is the nominal plant); ``None`` for a
+        user's python-control system (:func:`system_loop`).
     plant : DimensionlessParameters
         The true plant the loop is closed around.
     boundary_layer : float or None
@@ -124,24 +126,29 @@ class LinearLoop:
         ``u[0], u[1]``; states the plant's then the controller's.
     loop_transfer : control.StateSpace
         ``L = -K G_u``, broken at the plant input (2x2), so that ``S = (I + L)^-1``.
+    description : str or None
+        How a user's system was linearised (``None`` for a design: its kind says).
     """
 
-    design: ControllerDesign
+    design: ControllerDesign | None
     plant: DimensionlessParameters
     boundary_layer: float | None
     controller: control.StateSpace
     plant_system: control.StateSpace
     closed_loop: control.StateSpace
     loop_transfer: control.StateSpace
+    description: str | None = None
 
     @property
     def kind(self) -> str:
-        """The controller kind."""
-        return self.design.kind
+        """The controller kind (a user system's name)."""
+        return self.design.kind if self.design is not None else self.controller.name
 
     @property
     def linearisation(self) -> str:
-        """How the kind's law was linearised (its registry entry's text)."""
+        """How the law was linearised (the kind's registry text, or a user system's)."""
+        if self.design is None:
+            return self.description or ""
         return self.design.implementation.linearisation
 
     @property
@@ -214,6 +221,14 @@ def linear_loop(
     design = as_design(design)
     p = design.nominal() if plant is None else as_dimensionless(plant)
     k = linear_controller(design, plant=p, boundary_layer=boundary_layer)
+    g, closed, loop = _close(k, p, design.kind)
+    phi = None if design.implementation.switching != "fixed" else (
+        design.boundary_layer if boundary_layer is None else float(boundary_layer))
+    return LinearLoop(design, p, phi, k, g, closed, loop)
+
+
+def _close(k, p, name):
+    """The loop of the linear controller ``k`` (inputs q, dq) around the plant ``p``."""
     g = gyroscope_statespace(p)
     a, b, c = g.A, g.B, g.C  # c = I, D = 0: the plant outputs its state
     b_u, b_d = b[:, 0:2], b[:, 2:4]
@@ -226,7 +241,7 @@ def linear_loop(
     closed = control.ss(
         a_cl, b_cl, np.vstack([c_e, c_u]), np.zeros((4, 2)),
         states=[*g.state_labels, *k.state_labels], inputs=list(_D),
-        outputs=["e[0]", "e[1]", *_U], name=f"{design.kind}_closed_loop")
+        outputs=["e[0]", "e[1]", *_U], name=f"{name}_closed_loop")
     # L = -K G_u: the plant driven at its input, the controller's output negated.
     a_l = np.block([[a, np.zeros((n, nk))], [bk @ c, ak]])
     b_l = np.vstack([b_u, np.zeros((nk, 2))])
@@ -234,10 +249,71 @@ def linear_loop(
     loop = control.ss(a_l, b_l, c_l, np.zeros((2, 2)),
                       states=[*g.state_labels, *k.state_labels],
                       inputs=["u_in[0]", "u_in[1]"], outputs=["u_out[0]", "u_out[1]"],
-                      name=f"{design.kind}_loop")
-    phi = None if design.implementation.switching != "fixed" else (
-        design.boundary_layer if boundary_layer is None else float(boundary_layer))
-    return LinearLoop(design, p, phi, k, g, closed, loop)
+                      name=f"{name}_loop")
+    return g, closed, loop
+
+
+def system_loop(system, plant=None, *, operating_point=None, state=None) -> LinearLoop:
+    """The linearised loop of a user's python-control controller around the plant.
+
+    An LTI controller (``StateSpace``, ``TransferFunction``) is taken as it is; a
+    nonlinear one is linearised by :func:`control.linearize` at the stated operating
+    point. In both cases the loop is regulation about a zero reference: the inputs
+    ``qd``, ``dqd``, ``ddqd`` are zero (as for :func:`linear_loop`), and only the
+    columns of ``q``, ``dq`` act.
+
+    Parameters
+    ----------
+    system : control.NonlinearIOSystem, control.StateSpace or control.TransferFunction
+        The controller, with the signal names of :func:`gyroctl.systems.closed_loop`.
+    plant : PhysicalParameters or DimensionlessParameters, optional
+        The plant (default: the paper's gyroscope).
+    operating_point : dict, optional
+        Input signal -> value at which to linearise a nonlinear controller (default:
+        every input zero, ``omega_z`` the plant's).
+    state : array_like, optional
+        The controller's state at the operating point (default zero).
+
+    Returns
+    -------
+    LinearLoop
+        With ``design = None`` and a ``description`` of the linearisation.
+
+    Raises
+    ------
+    ParameterError
+        For signal names :func:`gyroctl.systems.as_system_controller` refuses.
+    """
+    from gyroctl.parameters import PAPER_DIMENSIONLESS
+    from gyroctl.systems import as_system_controller
+
+    ext = as_system_controller(system)
+    sys = ext.system
+    p = PAPER_DIMENSIONLESS if plant is None else as_dimensionless(plant)
+    point = {"omega_z": p.omega_z, **(operating_point or {})}
+    if isinstance(sys, control.StateSpace):
+        lin = sys
+        text = "LTI controller, as given; regulation about qd = 0"
+    else:
+        u_eq = [float(point.get(n, 0.0)) for n in sys.input_labels]
+        x_eq = np.zeros(sys.nstates) if state is None else np.asarray(state, dtype=float)
+        lin = control.linearize(sys, x_eq, u_eq)
+        text = ("control.linearize at " + ", ".join(f"{n} = {v:g}" for n, v in
+                zip(sys.input_labels, u_eq, strict=True)) + "; regulation about qd = 0")
+    inputs = list(sys.input_labels)
+    rows = [list(sys.output_labels).index(n) for n in _U]
+    b_y = np.zeros((lin.nstates, 4))
+    d_y = np.zeros((2, 4))
+    for j, name in enumerate(_Y):
+        if name in inputs:
+            col = inputs.index(name)
+            b_y[:, j] = np.asarray(lin.B)[:, col]
+            d_y[:, j] = np.asarray(lin.D)[rows, col]
+    k = control.ss(lin.A, b_y, np.asarray(lin.C)[rows], d_y,
+                   states=[f"xc[{i}]" for i in range(lin.nstates)], inputs=list(_Y),
+                   outputs=list(_U), name=ext.name)
+    g, closed, loop = _close(k, p, ext.name)
+    return LinearLoop(None, p, None, k, g, closed, loop, description=text)
 
 
 def design_loops(

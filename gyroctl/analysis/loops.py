@@ -104,7 +104,9 @@ class LoopAnalysis:
             "stable": ok,
             "linearisation": self.loop.linearisation,
             "boundary_layer": self.loop.boundary_layer,
-            "switching_slope": switching_slope(self.loop.design, self.loop.boundary_layer),
+            "switching_slope": (switching_slope(self.loop.design, self.loop.boundary_layer)
+                                if self.loop.design is not None
+                                and self.loop.design.implementation.surface else None),
             "poles": [[float(z.real), float(z.imag)] for z in self.poles[order]],
             "disk_margin": disk.alpha if ok else None,
             "disk_gain_margin_db": disk.gain_margin_db if ok else None,

@@ -22,6 +22,7 @@ import math
 import time
 from dataclasses import dataclass
 
+import control
 import numpy as np
 
 from gyroctl.config import Config, load_config
@@ -122,12 +123,18 @@ def _summarise(name, engine, metrics: list[dict], diverged, loop_figures, verdic
 
 def _loop_figures(design, plant, boundary_layer) -> dict:
     """Disk margin and H-inf d -> e of the linearised loop (None where undefined)."""
-    from gyroctl.analysis import analyze_loop, linear_loop
+    from gyroctl.analysis import linear_loop
 
     try:
         loop = linear_loop(design, plant, boundary_layer=boundary_layer)
     except ParameterError:
         return {"disk_margin": None, "hinf_d_to_e": None}
+    return _loop_of(loop)
+
+
+def _loop_of(loop) -> dict:
+    from gyroctl.analysis import analyze_loop
+
     a = analyze_loop(loop, channels=False)
     return {"disk_margin": a.disk.alpha if a.stable else None, "hinf_d_to_e": a.hinf_d_to_e}
 
@@ -159,7 +166,7 @@ def compare(config: Config | None = None, kinds=None, *, controllers=(), runs: i
     -------
     Comparison
     """
-    from gyroctl.analysis import CheckContext, evaluate_checks, verdict
+    from gyroctl.analysis import CheckContext, evaluate_checks, system_loop, verdict
     from gyroctl.analysis.uncertainty import UncertainBox
     from gyroctl.batch import simulate_batch
     from gyroctl.spec import PAPER_KINDS
@@ -206,9 +213,12 @@ def compare(config: Config | None = None, kinds=None, *, controllers=(), runs: i
         name = getattr(user, "name", "user")
         examples[name] = resp0
         engine = resp0.settings.engine
-        # The linear analysis of a user's own system is not part of gyroctl yet: its
-        # loop figures are null, and so is the verdict (the checks are the kinds').
+        # A python-control system is linearised (system_loop); a compiled Controller
+        # of the user's has no linearisation here. The checks are the kinds': no
+        # verdict for a user's controller.
         figures = {"disk_margin": None, "hinf_d_to_e": None}
+        if isinstance(user, control.InputOutputSystem):
+            figures = _loop_of(system_loop(user, plant))
         rows.append(_summarise(name, engine, metrics, diverged, figures, None))
         names.append(name)
     return Comparison(names, rows, examples, runs, uncertain, time.perf_counter() - start)
