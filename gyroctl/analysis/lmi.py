@@ -47,6 +47,11 @@ __all__ = [
 
 SOLVERS = ("CLARABEL", "SCS")
 """Solvers in the order they are tried."""
+# SCS is the fallback, tried where Clarabel fails, which is mostly near infeasibility;
+# with its default 1e5 iterations it then ran 160 s on one 128-vertex LMI (PID) and
+# still returned an inaccurate answer that the verification rejects. 5000 iterations
+# bound it to a few seconds; an answer it leaves inaccurate is rejected either way.
+_OPTIONS = {"SCS": {"max_iters": 5000}}
 STATUSES = ("feasible", "infeasible", "unverified", "solver_error", "not_applicable")
 
 
@@ -97,7 +102,7 @@ def _solve(problem: cp.Problem, solvers: Sequence[str] = SOLVERS):
                 # SCS and Clarabel warn about inaccurate solutions; the verification
                 # below is what decides, so their warnings carry no information here.
                 warnings.simplefilter("ignore")
-                problem.solve(solver=solver)
+                problem.solve(solver=solver, **_OPTIONS.get(solver, {}))
         except (cp.error.SolverError, ValueError, ArithmeticError) as exc:
             last = exc
             continue
