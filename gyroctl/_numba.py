@@ -31,7 +31,8 @@ import os
 import numba
 from numba import types
 
-__all__ = ["LAW_SIGNATURE", "LAW_TYPE", "compile_law", "helper", "kernel", "law"]
+__all__ = ["LAW_PARAMETERS_DOC", "LAW_SIGNATURE", "LAW_TYPE", "compile_law", "helper", "kernel",
+           "law"]
 
 _A1 = types.float64[::1]
 LAW_SIGNATURE = types.void(types.float64, _A1, _A1, _A1, _A1, _A1, _A1, _A1)
@@ -46,8 +47,32 @@ _CACHE = os.environ.get("GYROCTL_NO_CACHE", "") == ""
 # the engine's divergence check reports, instead of raising inside a compiled loop.
 
 
+LAW_PARAMETERS_DOC = """Parameters
+----------
+t : float
+    Dimensionless time [-].
+xc : numpy.ndarray
+    Controller state, in the kind's state layout [-].
+y : numpy.ndarray
+    Measured plant state ``[q0, q1, dq0, dq1]`` [-].
+r : numpy.ndarray
+    Reference ``[qd0, qd1, dqd0, dqd1, ddqd0, ddqd1]`` [-].
+p : numpy.ndarray
+    Packed parameters, in the kind's parameter layout.
+dxc : numpy.ndarray
+    The controller state's derivative, written by the law.
+u : numpy.ndarray
+    The control force (2) [force units], written by the law.
+out : numpy.ndarray
+    The law's other outputs (the kind's ``output_names``), written by the law."""
+"""The Parameters section every law shares (one signature, :data:`LAW_SIGNATURE`);
+:func:`law` appends it to a law's docstring that has none."""
+
+
 def law(func):
     """Compile a controller law with :data:`LAW_SIGNATURE` (cached, releases the GIL).
+
+    A docstring without a Parameters section gets :data:`LAW_PARAMETERS_DOC`.
 
     Parameters
     ----------
@@ -59,6 +84,11 @@ def law(func):
     numba.core.registry.CPUDispatcher
         Callable from Python with numpy arrays, and from the engine kernels.
     """
+    import inspect
+
+    doc = inspect.cleandoc(func.__doc__ or "")
+    if "\nParameters\n" not in f"\n{doc}":
+        func.__doc__ = f"{doc}\n\n{LAW_PARAMETERS_DOC}\n"
     return numba.njit(LAW_SIGNATURE, cache=_CACHE, nogil=True, error_model="numpy")(func)
 
 

@@ -14,27 +14,7 @@ __all__ = ["KIND", "bpidgsmc_law"]
 
 @law
 def bpidgsmc_law(t, xc, y, r, p, dxc, u, out):
-    """BPIDGSMC, Eq. (21): the nominal model for ``Gamma(X)``, fixed switching.
-
-    Parameters
-    ----------
-    t : float
-        Time [-].
-    xc : numpy.ndarray
-        Controller state (the two integrals of ``e1``).
-    y : numpy.ndarray
-        Plant state ``[q0, q1, dq0, dq1]`` [-].
-    r : numpy.ndarray
-        Reference ``[qd0, qd1, dqd0, dqd1, ddqd0, ddqd1]`` [-].
-    p : numpy.ndarray
-        Packed parameters (from ``KIND.pack``).
-    dxc : numpy.ndarray
-        The state derivative, written.
-    u : numpy.ndarray
-        The control force (2) [force units], written.
-    out : numpy.ndarray
-        The outputs :data:`~gyroctl.laws.paper.OUTPUT_NAMES`, written.
-    """
+    """BPIDGSMC, Eq. (21): the nominal model for ``Gamma(X)``, fixed switching."""
     e0, e1, de0, de1, f0, f1, s0, s1, e1e2 = surface(t, xc, y, r, p)
     g0, g1 = model_gamma(y, p)
     sw0, sw1 = fixed_switching(s0, s1, p)

@@ -62,27 +62,7 @@ def lqr_gain(design, nominal) -> np.ndarray:
 
 @law
 def lqr_law(t, xc, y, r, p, dxc, u, out):
-    """LQ servo: reference feedforward through the nominal model, ``-K [int(e), e, e']``.
-
-    Parameters
-    ----------
-    t : float
-        Time [-].
-    xc : numpy.ndarray
-        Controller state: ``int_e[0:2]`` [-].
-    y : numpy.ndarray
-        Plant state ``[q0, q1, dq0, dq1]`` [-].
-    r : numpy.ndarray
-        Reference ``[qd0, qd1, dqd0, dqd1, ddqd0, ddqd1]`` [-].
-    p : numpy.ndarray
-        Packed parameters (:data:`PARAMETERS`).
-    dxc : numpy.ndarray
-        Output: state derivative (2).
-    u : numpy.ndarray
-        Output: the control force (2) [force units].
-    out : numpy.ndarray
-        Output: ``u_fb[0:2]``, the feedback part of ``u``.
-    """
+    """LQ servo: reference feedforward through the nominal model, ``-K [int(e), e, e']``."""
     m = _M
     wx2, wy2, wxy, dxx, dyy, dxy, wz = (p[m], p[m + 1], p[m + 2], p[m + 3], p[m + 4],
                                         p[m + 5], p[m + 6])

@@ -13,27 +13,7 @@ __all__ = ["KIND", "nbpidgsmc_law"]
 
 @law
 def nbpidgsmc_law(t, xc, y, r, p, dxc, u, out):
-    """NBPIDGSMC, Eq. (28) and (34): the RBF estimate, fixed switching.
-
-    Parameters
-    ----------
-    t : float
-        Time [-].
-    xc : numpy.ndarray
-        Controller state (the two integrals of ``e1``, then the ``2 L`` RBF weights).
-    y : numpy.ndarray
-        Plant state ``[q0, q1, dq0, dq1]`` [-].
-    r : numpy.ndarray
-        Reference ``[qd0, qd1, dqd0, dqd1, ddqd0, ddqd1]`` [-].
-    p : numpy.ndarray
-        Packed parameters (from ``KIND.pack``).
-    dxc : numpy.ndarray
-        The state derivative, written.
-    u : numpy.ndarray
-        The control force (2) [force units], written.
-    out : numpy.ndarray
-        The outputs :data:`~gyroctl.laws.paper.OUTPUT_NAMES`, written.
-    """
+    """NBPIDGSMC, Eq. (28) and (34): the RBF estimate, fixed switching."""
     e0, e1, de0, de1, f0, f1, s0, s1, e1e2 = surface(t, xc, y, r, p)
     g0, g1 = rbf_estimate(xc, y, r, p, s0, s1, dxc)
     sw0, sw1 = fixed_switching(s0, s1, p)

@@ -15,28 +15,7 @@ __all__ = ["KIND", "nbpidgsmfc_law"]
 
 @law
 def nbpidgsmfc_law(t, xc, y, r, p, dxc, u, out):
-    """NBPIDGSMFC, Eq. (39), (34), (46): the RBF estimate, adaptive fuzzy switching.
-
-    Parameters
-    ----------
-    t : float
-        Time [-].
-    xc : numpy.ndarray
-        Controller state (the two integrals of ``e1``, the ``2 L`` RBF weights, then
-        the six ``theta_hat``).
-    y : numpy.ndarray
-        Plant state ``[q0, q1, dq0, dq1]`` [-].
-    r : numpy.ndarray
-        Reference ``[qd0, qd1, dqd0, dqd1, ddqd0, ddqd1]`` [-].
-    p : numpy.ndarray
-        Packed parameters (from ``KIND.pack``).
-    dxc : numpy.ndarray
-        The state derivative, written.
-    u : numpy.ndarray
-        The control force (2) [force units], written.
-    out : numpy.ndarray
-        The outputs :data:`~gyroctl.laws.paper.OUTPUT_NAMES`, written.
-    """
+    """NBPIDGSMFC, Eq. (39), (34), (46): the RBF estimate, adaptive fuzzy switching."""
     e0, e1, de0, de1, f0, f1, s0, s1, e1e2 = surface(t, xc, y, r, p)
     g0, g1 = rbf_estimate(xc, y, r, p, s0, s1, dxc)
     sw0 = fuzzy_switching(xc, p, s0, 0, dxc)

@@ -38,27 +38,7 @@ _Z = STATES.offset("z")
 
 @law
 def pid_law(t, xc, y, r, p, dxc, u, out):
-    """Computed-torque PID with a filtered derivative.
-
-    Parameters
-    ----------
-    t : float
-        Time [-].
-    xc : numpy.ndarray
-        Controller state: ``int_e[0:2]``, ``z[0:2]`` [-].
-    y : numpy.ndarray
-        Plant state ``[q0, q1, dq0, dq1]`` [-].
-    r : numpy.ndarray
-        Reference ``[qd0, qd1, dqd0, dqd1, ddqd0, ddqd1]`` [-].
-    p : numpy.ndarray
-        Packed parameters (:data:`PARAMETERS`).
-    dxc : numpy.ndarray
-        Output: state derivative (4).
-    u : numpy.ndarray
-        Output: the control force (2) [force units].
-    out : numpy.ndarray
-        Output: ``u_fb[0:2]``, the PID's part of ``u``.
-    """
+    """Computed-torque PID with a filtered derivative."""
     g0, g1 = gyroscope_acceleration(y[0], y[1], y[2], y[3], 0.0, 0.0, p[_M], p[_M + 1],
                                     p[_M + 2], p[_M + 3], p[_M + 4], p[_M + 5], p[_M + 6])
     tf = p[_TF]

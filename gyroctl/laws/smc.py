@@ -36,27 +36,7 @@ _PHI, _M = PARAMETERS.offset("boundary_layer"), PARAMETERS.offset("model")
 
 @law
 def smc_law(t, xc, y, r, p, dxc, u, out):
-    """SMC (Slotine and Li): equivalent control from the nominal model, ``eta sat(s/phi)``.
-
-    Parameters
-    ----------
-    t : float
-        Time [-].
-    xc : numpy.ndarray
-        Controller state (none: length 0).
-    y : numpy.ndarray
-        Plant state ``[q0, q1, dq0, dq1]`` [-].
-    r : numpy.ndarray
-        Reference ``[qd0, qd1, dqd0, dqd1, ddqd0, ddqd1]`` [-].
-    p : numpy.ndarray
-        Packed parameters (:data:`PARAMETERS`).
-    dxc : numpy.ndarray
-        Output: state derivative (length 0).
-    u : numpy.ndarray
-        Output: the control force (2) [force units].
-    out : numpy.ndarray
-        Output: ``s[0:2]``, ``u_sw[0:2]``.
-    """
+    """SMC (Slotine and Li): equivalent control from the nominal model, ``eta sat(s/phi)``."""
     g0, g1 = gyroscope_acceleration(y[0], y[1], y[2], y[3], 0.0, 0.0, p[_M], p[_M + 1],
                                     p[_M + 2], p[_M + 3], p[_M + 4], p[_M + 5], p[_M + 6])
     slope, eta, phi = p[_SLOPE], p[_ETA], p[_PHI]
