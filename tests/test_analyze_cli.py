@@ -139,3 +139,38 @@ def test_non_empty_out_is_refused(run_cli, tmp_path):
     assert proc.returncode == 2
     assert "not empty" in proc.stderr
     assert (tmp_path / "out" / "keep.txt").read_text() == "mine"
+
+
+@pytest.mark.slow
+def test_analyze_takes_the_baselines(run_cli, tmp_path):
+    import numpy as np
+
+    from gyroctl import ControllerDesign
+
+    cfg = tmp_path / "fast.toml"
+    cfg.write_text(FAST)
+    proc = run_cli("analyze", "--config", str(cfg), "--kinds", "pid,lqr", "--out", "out",
+                   "--json")
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads(proc.stdout, parse_constant=_reject)
+    assert list(report["loops"]) == ["pid", "lqr"]
+    # PID's nominal loop, closed form (docs/theory.md, baselines): per axis
+    # Tf s^4 + s^3 + (kp Tf + kd) s^2 + (kp + ki Tf) s + ki = 0, twice: 8 poles.
+    d = ControllerDesign(kind="pid")
+    kp, ki, kd, tf = d.kp, d.ki, d.kd, d.derivative_filter
+    roots = np.roots([tf, 1.0, kp * tf + kd, kp + ki * tf, ki])
+    poles = np.array([complex(*p) for p in report["loops"]["pid"]["poles"]])
+    assert poles.size == 8
+    np.testing.assert_allclose(np.poly(poles).real, np.poly(np.r_[roots, roots]).real,
+                               rtol=1e-9)
+    with (tmp_path / "out" / "samples.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert {"pid_disk_margin", "lqr_disk_margin"} <= set(rows[0])
+    assert report["uncertainty"]["samples"] == 8
+
+
+def test_analyze_refuses_an_unknown_kind(run_cli, tmp_path):
+    proc = run_cli("analyze", "--kinds", "bpidgsmc,foo", "--out", "out")
+    # Exit 2 (usage/config error), naming the kind; nothing written.
+    assert proc.returncode == 2 and '"foo"' in proc.stderr and "Traceback" not in proc.stderr
+    assert not (tmp_path / "out").exists()

@@ -422,8 +422,9 @@ def evaluate_uncertainty(
             else:
                 d_list.append(math.nan)
                 h_list.append(math.nan)
-        n_poles = 6  # the plant's 4 states and the controller's 2 integrals
-        poles[kind] = np.array(p_list, dtype=complex).reshape(len(points), n_poles)
+        # The plant's 4 states and the controller's linear states (2 integrals for the
+        # paper's kinds; PID adds its 2 derivative filters).
+        poles[kind] = np.array(p_list, dtype=complex).reshape(len(points), p_list[0].size)
         stable[kind] = np.array(s_list, dtype=bool)
         dms[kind] = np.array(d_list, dtype=float)
         norms[kind] = np.array(h_list, dtype=float)

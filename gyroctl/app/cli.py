@@ -136,6 +136,19 @@ def _add_engine(parser: argparse.ArgumentParser) -> None:
                         help="simulation engine (default: [simulation] engine)")
 
 
+def _kinds(args) -> tuple[str, ...]:
+    """``--kinds a,b,...`` (checked by :func:`load_config`), default the paper's three."""
+    from gyroctl.spec import PAPER_KINDS
+
+    return tuple(k for k in (args.kinds.split(",") if args.kinds else PAPER_KINDS) if k)
+
+
+def _add_kinds(parser: argparse.ArgumentParser, what: str) -> None:
+    parser.add_argument("--kinds", default=None, metavar="K1,K2,...",
+                        help=f"registered kinds to {what} (default: the paper's three; "
+                        "the baselines are pid, smc, lqr)")
+
+
 def _scenario(args, kinds=None):
     from gyroctl.scenario import Scenario
 
@@ -248,13 +261,13 @@ def _cmd_analyze(args) -> int:
 
     from gyroctl.app.folders import output_folder, write_run_record
     from gyroctl.app.reports import summary_lines, write_analysis
-    from gyroctl.spec import PAPER_KINDS
     from gyroctl.studies.analysis import analyze
 
     start = time.perf_counter()
-    config = load_config(args.config, kinds=PAPER_KINDS)
+    kinds = _kinds(args)
+    config = load_config(args.config, kinds=kinds)
     with output_folder(args.out, force=args.force) as tmp:
-        result = analyze(config)
+        result = analyze(config, kinds)
         files = write_analysis(result, tmp)
         st = result.settings
         write_run_record(tmp, config, "analyze", seed=st.seed, samples=st.samples,
@@ -329,10 +342,9 @@ def _cmd_gain_map(args) -> int:
 def _cmd_compare(args) -> int:
     from gyroctl.app.folders import output_folder, write_run_record
     from gyroctl.app.reports import comparison_markdown, write_comparison
-    from gyroctl.spec import PAPER_KINDS
     from gyroctl.studies.compare import compare
 
-    kinds = tuple(k for k in (args.kinds.split(",") if args.kinds else PAPER_KINDS) if k)
+    kinds = _kinds(args)
     config = load_config(args.config, kinds=kinds)
     users = [_load_user_controller(spec) for spec in args.controller]
     with output_folder(args.out, force=args.force) as tmp:
@@ -416,6 +428,7 @@ def _build_parser() -> _Parser:
     p = sub.add_parser("analyze", help="frequency and robustness analysis of the plant "
                        "and of the linearised loops, with parameter uncertainty")
     _add_config(p)
+    _add_kinds(p, "analyse")
     _add_out(p, None)
     _add_json(p)
     p.set_defaults(handler=_cmd_analyze)
@@ -428,8 +441,7 @@ def _build_parser() -> _Parser:
     p = sub.add_parser("compare", help="several controllers on the same scenario: "
                        "comparison.csv/.json/.md and figures")
     _add_config(p)
-    p.add_argument("--kinds", default=None, metavar="K1,K2,...",
-                   help="registered kinds to compare (default: the paper's three)")
+    _add_kinds(p, "compare")
     p.add_argument("--controller", action="append", default=[], metavar="FILE.py:NAME",
                    help="a user's controller (python-control system or Controller) "
                    "from a file; may be repeated")

@@ -1,4 +1,4 @@
-"""The ``analyze`` study: the plant, the paper's three linearised loops, uncertainty.
+"""The ``analyze`` study: the plant, the controllers' linearised loops, uncertainty.
 
 :func:`analyze` reads the ``[gyroscope]``, ``[controller]``, ``[analysis]`` and
 ``[uncertainty]`` tables and computes
@@ -6,8 +6,9 @@
 * the plant's frequency figures (:func:`gyroctl.analysis.analyze_plant`): Bode data of
   the 2x2 ``u -> q``, singular values, H-infinity norm, coupling, pole migration
   with ``omega_z``;
-* for each of BPIDGSMC, NBPIDGSMC and NBPIDGSMFC with the configured gains, the
-  linearised loop's poles, margins and norms (:func:`gyroctl.analysis.analyze_loop`);
+* for each chosen kind (by default BPIDGSMC, NBPIDGSMC and NBPIDGSMFC; the baselines
+  on request) with the configured gains, the linearised loop's poles, margins and
+  norms (:func:`gyroctl.analysis.analyze_loop`);
 * the loops over the uncertain box (:func:`gyroctl.analysis.uncertainty.evaluate_uncertainty`).
 
 :func:`write_analysis` writes the figures, ``analysis.json`` and ``samples.csv``.
@@ -17,6 +18,7 @@ An unstable loop is a finding (``stable: false``, ``null`` margins), not an erro
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -161,27 +163,44 @@ class Analysis:
         }
 
 
-def analyze(config: Config | None = None) -> Analysis:
+def analyze(config: Config | None = None, kinds: Sequence[str] = PAPER_KINDS) -> Analysis:
     """Run the whole analysis for a configuration.
 
     Parameters
     ----------
     config : Config, optional
         Default: the built-in defaults.
+    kinds : sequence of str, optional
+        The controller kinds whose linearised loops are analysed, nominal and over the
+        uncertain box: any registered kinds, the baselines (``pid``, ``smc``, ``lqr``)
+        included. Default: the paper's three.
 
     Returns
     -------
     Analysis
+
+    Raises
+    ------
+    ParameterError
+        For an unknown kind, or none.
     """
+    from gyroctl.laws.registry import kinds as registered
+
+    kinds = tuple(kinds)
+    if not kinds:
+        raise ParameterError("kinds", "()", "name at least one controller kind")
+    for kind in kinds:
+        if kind not in registered():
+            raise ParameterError("kinds", kind, "be one of " + ", ".join(registered()))
     start = time.perf_counter()
-    config = config or load_config()
+    config = config or load_config(kinds=kinds)
     st = AnalysisSettings.from_config(config)
     plant = analyze_plant(st.design.model, grid=st.grid, omega_z_sweep=st.omega_z_sweep)
     loops = {}
-    for kind in PAPER_KINDS:
+    for kind in kinds:
         loop = linear_loop(st.design.for_kind(kind), boundary_layer=st.boundary_layer)
         loops[kind] = analyze_loop(loop, grid=st.grid)
     unc = _evaluate(st.design, st.box, samples=st.samples, seed=st.seed,
                     boundary_layer=st.boundary_layer, grid=st.grid,
-                    points_per_decade=st.points_per_decade)
+                    points_per_decade=st.points_per_decade, kinds=kinds)
     return Analysis(st, plant, loops, unc, time.perf_counter() - start)
