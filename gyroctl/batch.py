@@ -7,7 +7,11 @@ all cores. Run ``i`` draws its disturbance from ``SeedSequence(seed).spawn(N)[i]
 (``simulate(..., run=i)``) and inside any batch.
 
 Parallelism: the engine kernel releases the GIL, so a pool of threads runs one loop
-per core with no copying of inputs or results between processes. Per-run metrics are
+per core with no copying of inputs or results between processes. A python-control
+system (a user's controller, :func:`gyroctl.systems.as_system_controller`) runs on
+python-control's engine, in Python, which holds the GIL: its runs go to a pool of
+forked processes instead, which inherit the systems (closures, compiled functions)
+without pickling them; only the per-run results come back. Per-run metrics are
 always kept; trajectories only when asked for, decimated, so that a 10,000-run
 batch does not exhaust memory (the full-resolution arrays of a run live only while
 its metrics are computed).
@@ -15,9 +19,11 @@ its metrics are computed).
 
 from __future__ import annotations
 
+import multiprocessing
 import os
+import warnings
 from collections.abc import Sequence
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from dataclasses import dataclass
 
 import control
@@ -33,8 +39,14 @@ from gyroctl.parameters import (
     PhysicalParameters,
     as_dimensionless,
 )
-from gyroctl.simulation import SimulationSettings, run_metrics, warn_no_steady_state
+from gyroctl.simulation import (
+    SimulationSettings,
+    python_control_run,
+    run_metrics,
+    warn_no_steady_state,
+)
 from gyroctl.sources import Disturbance, Reference
+from gyroctl.systems import SystemController, as_system_controller
 
 __all__ = ["BatchResult", "simulate_batch"]
 
@@ -98,6 +110,49 @@ def _per_run(value, n: int, name: str):
     return list(value)
 
 
+def _resolve(c):
+    """A run's controller: a SystemController, a Controller or a ControllerDesign."""
+    if isinstance(c, control.InputOutputSystem):
+        return as_system_controller(c)
+    c = as_design(c)
+    if not isinstance(c, ControllerDesign | Controller):
+        raise ParameterError("controller", c, "be a kind, a ControllerDesign, a Controller "
+                             "or a python-control system")
+    return c
+
+
+# The run function of the current process pool: forked workers inherit it, so that
+# neither it nor the python-control systems it closes over are pickled.
+_FORKED = None
+
+
+def _forked_run(i: int):
+    return _FORKED(i)
+
+
+def _in_processes(one, indices: list[int], workers: int) -> list:
+    """``[one(i) for i in indices]``, in forked processes where the platform has fork."""
+    global _FORKED
+    if workers == 1 or len(indices) == 1:
+        return [one(i) for i in indices]
+    if "fork" not in multiprocessing.get_all_start_methods():
+        warnings.warn("this platform cannot fork: the python-control systems' runs go "
+                      "one after another in this process", UserWarning, stacklevel=3)
+        return [one(i) for i in indices]
+    _FORKED = one
+    try:
+        ctx = multiprocessing.get_context("fork")
+        with warnings.catch_warnings():
+            # Python 3.12+ warns that forking a threaded process may deadlock; the
+            # children only run `one` (numpy and python-control, no locks held).
+            warnings.simplefilter("ignore", DeprecationWarning)
+            with ProcessPoolExecutor(max_workers=min(workers, len(indices)),
+                                     mp_context=ctx) as pool:
+                return list(pool.map(_forked_run, indices))
+    finally:
+        _FORKED = None
+
+
 def simulate_batch(
     controller: Controller | ControllerDesign | str | Sequence,
     n_runs: int,
@@ -112,13 +167,18 @@ def simulate_batch(
     decimate: int = 100,
     surface_tolerance: float = 1.0,
 ) -> BatchResult:
-    """Run ``n_runs`` closed loops on the fast engine, on all cores.
+    """Run ``n_runs`` closed loops on all cores.
 
     Parameters
     ----------
-    controller : Controller, ControllerDesign, str, or a sequence of ``n_runs`` of them
-        The controller of every run, or one per run (a gain scan); a kind takes its
-        defaults. A design's global offset is computed from that run's initial state,
+    controller : Controller, ControllerDesign, str, python-control system, or a sequence
+        The controller of every run, or one per run (a sequence of ``n_runs``: a gain
+        scan); a kind takes its defaults. Kinds, designs and compiled controllers run
+        on the fast engine, in threads; a python-control system (named signals, see
+        :func:`gyroctl.systems.as_system_controller`) runs on python-control's engine
+        with the same fixed step and held disturbance as :func:`~gyroctl.simulate`, in
+        forked processes (in this process, with a warning, where ``fork`` is not
+        available). A design's global offset is computed from that run's initial state,
         and a design whose ``model`` is ``None`` takes that run's plant as its nominal
         model: in a Monte Carlo over plants, pin the nominal with
         ``design.replace(model=nominal)``.
@@ -135,9 +195,10 @@ def simulate_batch(
     disturbance : Disturbance, optional
         Run ``i`` uses stream ``i`` of its seed. Default: the paper's gaussian.
     settings : SimulationSettings, optional
-        Horizon, step, method (the engine is always the fast one).
+        Horizon, step, method (the engine follows the controller, as above).
     workers : int, optional
-        Threads, >= 1; default ``os.cpu_count()``.
+        Threads (or processes, for python-control systems), >= 1; default
+        ``os.cpu_count()``.
     trajectories : bool
         Keep ``q``, ``e`` and ``u`` of every run, every ``decimate`` steps.
     decimate : int
@@ -196,48 +257,51 @@ def simulate_batch(
     keep = np.arange(0, n_steps + 1, decimate)
     n_keep = keep.size
 
-    metrics: list[dict | None] = [None] * n_runs
-    diverged = np.zeros(n_runs, dtype=bool)
-    messages = [""] * n_runs
+    controllers = [_resolve(c) for c in controllers]
+
+    def one(i: int):
+        c = controllers[i]
+        plant = plant_list[i]
+        samples = disturbance.samples(n_samples, i)
+        if isinstance(c, SystemController):
+            raw = python_control_run(c, plant, x0_arr[i], reference, samples, sps, settings)
+        else:
+            if isinstance(c, ControllerDesign):
+                c = c.controller(x0_arr[i], reference, plant=plant)
+            raw = run_loop(c, plant.as_array(), x0_arr[i], ref_vec, samples,
+                           steps_per_sample=sps, step=settings.step, n_steps=n_steps,
+                           method=settings.method, bound=settings.state_bound,
+                           decimate=state_decimate)
+        kept = None
+        if trajectories:
+            k = keep[keep < raw.t.size]
+            q = raw.plant_states[0:2, k]
+            kept = (q, q - reference.evaluate(raw.t[k])[0:2], raw.control[:, k])
+        return (run_metrics(raw, c, plant, reference, settings, surface_tolerance),
+                bool(raw.diverged), raw.divergence or "completed", kept)
+
+    workers = workers or os.cpu_count() or 1
+    python = [i for i, c in enumerate(controllers) if isinstance(c, SystemController)]
+    compiled = [i for i, c in enumerate(controllers) if not isinstance(c, SystemController)]
+    results: dict[int, tuple] = {}
+    if workers == 1 or len(compiled) <= 1:
+        results.update((i, one(i)) for i in compiled)
+    else:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            # Iterating re-raises the first exception of any run.
+            results.update(zip(compiled, pool.map(one, compiled), strict=True))
+    if python:
+        results.update(zip(python, _in_processes(one, python, workers), strict=True))
+
+    metrics = [results[i][0] for i in range(n_runs)]
+    diverged = np.array([results[i][1] for i in range(n_runs)], dtype=bool)
+    messages = [results[i][2] for i in range(n_runs)]
     traj = None
     if trajectories:
         traj = {name: np.full((n_runs, 2, n_keep), np.nan) for name in ("q", "e", "u")}
-
-    def one(i: int) -> None:
-        c = controllers[i]
-        if isinstance(c, control.InputOutputSystem):
-            raise ParameterError("controller", c.name, "be a kind, a ControllerDesign or "
-                                 "a compiled Controller: simulate_batch runs the fast "
-                                 "engine (run a python-control system with simulate)")
-        c = as_design(c)
-        plant = plant_list[i]
-        if isinstance(c, ControllerDesign):
-            c = c.controller(x0_arr[i], reference, plant=plant)
-        elif not isinstance(c, Controller):
-            raise ParameterError("controller", c,
-                                 "be a kind, a Controller or a ControllerDesign")
-        samples = disturbance.samples(n_samples, i)
-        raw = run_loop(c, plant.as_array(), x0_arr[i], ref_vec, samples, steps_per_sample=sps,
-                       step=settings.step, n_steps=n_steps, method=settings.method,
-                       bound=settings.state_bound, decimate=state_decimate)
-        metrics[i] = run_metrics(raw, c, plant, reference, settings, surface_tolerance)
-        diverged[i] = raw.diverged
-        messages[i] = raw.divergence or "completed"
-        if traj is not None:
-            k = keep[keep < raw.t.size]
-            q = raw.plant_states[0:2, k]
-            traj["q"][i, :, : k.size] = q
-            traj["e"][i, :, : k.size] = q - reference.evaluate(raw.t[k])[0:2]
-            traj["u"][i, :, : k.size] = raw.control[:, k]
-
-    workers = workers or os.cpu_count() or 1
-    if workers == 1:
         for i in range(n_runs):
-            one(i)
-    else:
-        with ThreadPoolExecutor(max_workers=workers) as pool:
-            # list() re-raises the first exception of any run.
-            list(pool.map(one, range(n_runs)))
+            for name, part in zip(("q", "e", "u"), results[i][3], strict=True):
+                traj[name][i, :, : part.shape[1]] = part
     return BatchResult(metrics=metrics, diverged=diverged, messages=messages,
                        time=keep * settings.step if trajectories else None,
                        trajectories=traj)

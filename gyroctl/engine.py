@@ -161,6 +161,9 @@ class EngineRun:
         Whether the run stopped early.
     divergence : str or None
         What stopped it: time, signal and value.
+    signals : dict, optional
+        Further signals of the loop by name, each ``(len(t),)``: the outputs of the
+        extra blocks of a python-control loop (:func:`gyroctl.systems.closed_loop`).
     """
 
     t: np.ndarray
@@ -172,6 +175,7 @@ class EngineRun:
     disturbance: np.ndarray
     diverged: bool
     divergence: str | None
+    signals: dict | None = None
 
 
 def run_loop(

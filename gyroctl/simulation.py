@@ -43,10 +43,13 @@ from gyroctl.plant import STATE_NAMES
 from gyroctl.sources import Disturbance, Reference
 from gyroctl.spec import SPEC, record
 from gyroctl.systems import (
+    LOOP_SIGNALS,
     REFERENCE_OUTPUTS,
     SystemController,
+    as_blocks,
     as_system_controller,
     closed_loop,
+    initial_state,
 )
 
 __all__ = [
@@ -54,6 +57,7 @@ __all__ = [
     "ClosedLoopResponse",
     "SimulationDiverged",
     "SimulationSettings",
+    "python_control_run",
     "run_metrics",
     "simulate",
 ]
@@ -241,12 +245,49 @@ def _true_gamma(plant: DimensionlessParameters, states: np.ndarray) -> np.ndarra
     return -(plant.damping_coriolis() @ dq) - plant.stiffness @ q
 
 
-def _python_control_run(controller, plant, x0, reference, samples, sps, settings):
-    """Step the python-control interconnection's right-hand side with a fixed step."""
-    sys = closed_loop(controller, plant, reference, x0=x0)
+def python_control_run(controller, plant, x0, reference, samples, sps, settings,
+                       blocks=()):
+    """Step the python-control interconnection's right-hand side with a fixed step.
+
+    Parameters
+    ----------
+    controller : Controller or gyroctl.systems.SystemController
+        The controller (resolved by :func:`resolve_controller`).
+    plant : DimensionlessParameters
+        The true plant.
+    x0 : numpy.ndarray
+        Initial plant state [-].
+    reference : Reference
+        The reference.
+    samples : numpy.ndarray
+        ``(n, 2)`` disturbance samples, each held for ``sps`` steps.
+    sps : int
+        Steps per disturbance sample.
+    settings : SimulationSettings
+        Horizon, step, method and bound.
+    blocks : sequence of python-control systems, optional
+        Extra blocks of the loop (:func:`gyroctl.systems.closed_loop`); their states
+        start at zero and their outputs are kept as ``signals``.
+
+    Returns
+    -------
+    gyroctl.engine.EngineRun
+        The same record as the fast engine's.
+
+    Raises
+    ------
+    ParameterError
+        For a block input that no system of the loop provides (only ``d`` and
+        ``omega_z`` are fed).
+    """
+    sys = closed_loop(controller, plant, reference, x0=x0, blocks=blocks)
+    if sys.ninputs > 3:
+        raise ParameterError("block input", sys.input_labels[3], "be provided by the loop "
+                             "(simulate feeds d[0], d[1] and omega_z only; give the block "
+                             "its own source, or build the loop with closed_loop)")
     n, h = settings.n_steps, settings.step
     nc = controller.n_states
-    x = np.concatenate([np.asarray(x0, float), controller.initial_state])
+    x = initial_state(sys)
     states = np.empty((n + 1, x.size))
     outs = np.empty((n + 1, sys.noutputs))
     states[0] = x
@@ -290,6 +331,8 @@ def _python_control_run(controller, plant, x0, reference, samples, sps, settings
         limit = f"the bound |x| <= {settings.state_bound:g}" if bad < 4 else "finite values"
         divergence = f"diverged at t = {t_last:.6g}: {names[bad]} = {value:.6g} left {limit}"
     steps = np.arange(done + 1)
+    n_known = 4 + 6 + 2 + len(controller.output_names)  # q, dq, the reference, u, law's
+    extra = {label: outs[row] for row, label in enumerate(labels) if row >= n_known}
     return EngineRun(
         t=steps * h,
         plant_states=states[: done + 1, :4].T.copy(),
@@ -300,6 +343,7 @@ def _python_control_run(controller, plant, x0, reference, samples, sps, settings
         disturbance=samples[np.minimum(steps // sps, samples.shape[0] - 1)].T.copy(),
         diverged=bad >= 0,
         divergence=divergence,
+        signals=extra or None,
     )
 
 
@@ -312,6 +356,7 @@ def simulate(
     settings: SimulationSettings | None = None,
     run: int = 0,
     surface_tolerance: float = 1.0,
+    blocks=(),
     **setting_changes,
 ) -> ClosedLoopResponse:
     """Simulate a closed loop with a fixed step; return every signal and the metrics.
@@ -338,6 +383,10 @@ def simulate(
         Run index: selects the random disturbance stream, as in a batch.
     surface_tolerance : float
         Band for the reaching time [surface units] (see :func:`compute_metrics`).
+    blocks : sequence of python-control systems, optional
+        Extra blocks in the loop (sensors, filters, actuators), placed by signal name
+        as in :func:`gyroctl.systems.closed_loop`; their outputs are kept as signals
+        (``lag_q[0]``). With blocks the loop runs on the python-control engine.
     **setting_changes
         Fields of :class:`SimulationSettings` to change (``t_final=5``, ``x0=...``).
 
@@ -368,14 +417,20 @@ def simulate(
     disturbance = disturbance or Disturbance()
     true_plant = as_dimensionless(plant)
     x0 = np.asarray(settings.x0, dtype=float)
-    ctrl = resolve_controller(controller, plant=true_plant, reference=reference, x0=x0)
-    if isinstance(ctrl, SystemController):
+    blocks = as_blocks(blocks)
+    if blocks and isinstance(controller, control.InputOutputSystem):
+        provided = tuple(n for b in blocks for n in b.output_labels)
+        ctrl = as_system_controller(controller, (*LOOP_SIGNALS, *provided))
+    else:
+        ctrl = resolve_controller(controller, plant=true_plant, reference=reference, x0=x0)
+    if isinstance(ctrl, SystemController) or blocks:
         # A python-control system runs on python-control's engine: the fast engine
-        # needs a compiled law.
+        # needs a compiled law, and a loop of compiled blocks.
         if "engine" in settings.given() and settings.engine == "fast":
-            raise ParameterError("engine", "fast", "be \"python-control\" for a python-"
-                                 "control system (the fast engine runs compiled laws: a "
-                                 "gyroctl.laws.Controller or a registered kind)")
+            what = "extra blocks" if blocks else "a python-control system"
+            raise ParameterError("engine", "fast", f"be \"python-control\" for {what} "
+                                 "(the fast engine runs compiled laws, a gyroctl.laws."
+                                 "Controller or a registered kind, without blocks)")
         settings = settings.replace(engine="python-control")
     # Every step of a single run is kept (plant, control, outputs, controller states),
     # about three times over once the response is built: refuse what would not fit.
@@ -397,7 +452,8 @@ def simulate(
             method=settings.method, bound=settings.state_bound,
         )
     else:
-        raw = _python_control_run(ctrl, true_plant, x0, reference, samples, sps, settings)
+        raw = python_control_run(ctrl, true_plant, x0, reference, samples, sps, settings,
+                                 blocks)
     return _response(raw, ctrl, true_plant, reference, settings, surface_tolerance)
 
 
@@ -463,9 +519,11 @@ def _response(raw: EngineRun, ctrl: Controller, plant, reference, settings,
     gamma = _true_gamma(plant, q)
     names = list(ctrl.output_names)
     metrics = run_metrics(raw, ctrl, plant, reference, settings, surface_tolerance)
+    extra = raw.signals or {}
     labels = [*STATE_NAMES, *REFERENCE_OUTPUTS, "u[0]", "u[1]", *names,
-              "d[0]", "d[1]", "e[0]", "e[1]", "gamma[0]", "gamma[1]"]
-    y = np.vstack([q, ref, raw.control, raw.outputs, raw.disturbance, error, gamma])
+              "d[0]", "d[1]", "e[0]", "e[1]", "gamma[0]", "gamma[1]", *extra]
+    y = np.vstack([q, ref, raw.control, raw.outputs, raw.disturbance, error, gamma,
+                   *(np.atleast_2d(v) for v in extra.values())])
     same_grid = raw.controller_times.size == t.size
     states = np.vstack([q, raw.controller_states]) if same_grid else q
     state_labels = [*STATE_NAMES, *ctrl.state_names] if same_grid else list(STATE_NAMES)

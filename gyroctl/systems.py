@@ -39,6 +39,7 @@ __all__ = [
     "LOOP_SIGNALS",
     "REFERENCE_OUTPUTS",
     "SystemController",
+    "as_blocks",
     "as_system_controller",
     "bpidgsmc",
     "closed_loop",
@@ -115,13 +116,41 @@ class SystemController:
         return Layout((("xc", self.n_states),))
 
 
-def as_system_controller(system) -> SystemController:
+def _named_system(system, what: str):
+    """A python-control system with its own signal names (a TF converted to a SS)."""
+    if isinstance(system, control.TransferFunction):
+        system = control.ss(system, name=system.name)
+    if not isinstance(system, control.InputOutputSystem):
+        raise ParameterError(what, system, "be a python-control system")
+    inputs, outputs = list(system.input_labels), list(system.output_labels)
+    default_in = bool(inputs) and all(n.startswith("u[") for n in inputs)
+    default_out = all(n.startswith("y[") for n in outputs)
+    if what == "controller" and (default_in or default_out) or what != "controller" \
+            and default_out:
+        example = ("inputs=['q[0]', 'q[1]', 'dq[0]', 'dq[1]', 'qd[0]', 'qd[1]', "
+                   "'dqd[0]', 'dqd[1]', 'ddqd[0]', 'ddqd[1]'], outputs=['u[0]', 'u[1]']"
+                   if what == "controller" else "inputs=['q[0]'], outputs=['q[0]']")
+        raise ParameterError(
+            what, system.name, "name its signals from the loop, not python-control's "
+            "defaults (inputs " + ", ".join(inputs) + "; outputs " + ", ".join(outputs)
+            + f"): for example sys.update_names({example}), or inputs=/outputs= when "
+            "creating it")
+    for n in (*inputs, *outputs, *system.state_labels):
+        if "." in n:
+            raise ParameterError("signal name", n, "not contain '.'")
+    return system
+
+
+def as_system_controller(system, signals=LOOP_SIGNALS) -> SystemController:
     """Check a python-control system's signal names for use as a loop's controller.
 
     Parameters
     ----------
     system : control.NonlinearIOSystem, control.StateSpace or control.TransferFunction
         The controller (a transfer function is converted to a state space).
+    signals : sequence of str, optional
+        The signals it may take as inputs: :data:`LOOP_SIGNALS`, and in
+        :func:`closed_loop` the outputs of the extra blocks.
 
     Returns
     -------
@@ -134,32 +163,55 @@ def as_system_controller(system) -> SystemController:
         shows the renaming), an input that is not a loop signal, or no ``u[0]`` and
         ``u[1]`` among the outputs.
     """
-    if isinstance(system, control.TransferFunction):
-        system = control.ss(system)
-    if not isinstance(system, control.InputOutputSystem):
-        raise ParameterError("controller", system, "be a python-control system")
+    system = _named_system(system, "controller")
     inputs, outputs = list(system.input_labels), list(system.output_labels)
-    default_in = all(n.startswith("u[") for n in inputs)
-    default_out = all(n.startswith("y[") for n in outputs)
-    if default_in or default_out:
-        raise ParameterError(
-            "controller", system.name, "name its signals from the loop, not python-"
-            "control's defaults (inputs " + ", ".join(inputs) + "; outputs "
-            + ", ".join(outputs) + "): for example sys.update_names(inputs=['q[0]', "
-            "'q[1]', 'dq[0]', 'dq[1]', 'qd[0]', 'qd[1]', 'dqd[0]', 'dqd[1]', 'ddqd[0]', "
-            "'ddqd[1]'], outputs=['u[0]', 'u[1]']), or inputs=/outputs= when creating it")
-    unknown = [n for n in inputs if n not in LOOP_SIGNALS]
+    unknown = [n for n in inputs if n not in signals]
     if unknown:
         raise ParameterError("controller input", unknown[0],
-                             "be one of the loop's signals: " + ", ".join(LOOP_SIGNALS))
+                             "be one of the loop's signals: " + ", ".join(signals))
     missing = [n for n in ("u[0]", "u[1]") if n not in outputs]
     if missing:
         raise ParameterError("controller output", missing[0],
                              "be among the outputs (" + ", ".join(outputs) + ")")
-    for n in (*outputs, *system.state_labels):
-        if "." in n:
-            raise ParameterError("signal name", n, "not contain '.'")
     return SystemController(system, system.name)
+
+
+_RESERVED = ("gyroscope", "controller", "reference")
+
+
+def as_blocks(blocks) -> tuple:
+    """Check the extra blocks of a loop: named signals, unique names.
+
+    Parameters
+    ----------
+    blocks : sequence of python-control systems
+        Sensors, filters, actuators (see :func:`closed_loop`); a transfer function is
+        converted to a state space.
+
+    Returns
+    -------
+    tuple of control.InputOutputSystem
+
+    Raises
+    ------
+    ParameterError
+        For a system with python-control's default output names (the message shows
+        the renaming), a name used twice or reserved (``gyroscope``, ``controller``,
+        ``reference``), or a block with no outputs.
+    """
+    if isinstance(blocks, control.InputOutputSystem):
+        blocks = (blocks,)
+    out, names = [], set()
+    for block in blocks:
+        block = _named_system(block, "block")
+        if block.name in _RESERVED or block.name in names:
+            raise ParameterError("block name", block.name, "be unique and none of "
+                                 + ", ".join(_RESERVED) + " (name=... when creating it)")
+        if not block.noutputs:
+            raise ParameterError("block", block.name, "have at least one output")
+        names.add(block.name)
+        out.append(block)
+    return tuple(out)
 
 
 class _Packer:
@@ -437,6 +489,7 @@ def closed_loop(
     plant: PhysicalParameters | DimensionlessParameters = PAPER_DIMENSIONLESS,
     reference: Reference | None = None,
     *,
+    blocks=(),
     x0=(0.0, 0.0, 0.0, 0.0),
     name: str = "closed_loop",
 ) -> control.InterconnectedSystem:
@@ -455,6 +508,9 @@ def closed_loop(
         The true plant.
     reference : Reference, optional
         Default: the paper's.
+    blocks : sequence of python-control systems, optional
+        Extra blocks (sensors, measurement filters, actuators), placed by signal name
+        in the order given (see Notes).
     x0 : sequence of 4 floats
         Initial plant state [-], used for the global offset.
     name : str
@@ -463,13 +519,27 @@ def closed_loop(
     Returns
     -------
     control.InterconnectedSystem
-        Inputs ``d[0], d[1], omega_z``; outputs ``q, dq, qd, dqd, ddqd, u`` and the
-        controller's outputs; states the plant's (``gyroscope_q[0]`` ...) then the
-        controller's.
+        Inputs ``d[0], d[1], omega_z``, then the blocks' inputs that no system
+        provides (a noise input, say); outputs ``q, dq, qd, dqd, ddqd, u``, the
+        controller's outputs, then the blocks' outputs; states the plant's
+        (``gyroscope_q[0]`` ...), the controller's, then the blocks'.
 
     Notes
     -----
-    To simulate it with :func:`control.input_output_response`:
+    **Blocks.** A block's input ``X`` takes the signal ``X`` as it is at the block's
+    place: from the plant (``q[i]``, ``dq[i]``), the reference, the controller
+    (``u[i]``), the loop's inputs (``d[i]``, ``omega_z``) or an earlier block. A block's
+    output ``Y`` then provides ``Y`` to every system after it, the plant and the
+    controller included. A filter with input and output ``q[0]`` therefore gives the
+    controller the filtered ``q[0]``; an actuator with input and output ``u[0]`` gives
+    the plant the actuated ``u[0]``; two blocks on ``q[0]`` form a chain. The loop's
+    outputs ``q[0]``, ``u[0]``, ... stay the true (plant's, controller's) signals; an
+    output of block ``b`` that replaces a signal ``Y`` is the loop output ``b_Y``
+    (``filter_q[0]``), any other keeps its name. A block's input that nothing provides
+    becomes an input of the loop. A block sees only signals before it: place the
+    blocks in the order of the signal flow.
+
+    To simulate the loop with :func:`control.input_output_response`:
 
     * ``U`` must carry ``omega_z`` (the loop takes the rate as an input), as well as
       ``d[0]``, ``d[1]``;
@@ -493,11 +563,20 @@ def closed_loop(
     >>> resp = control.input_output_response(loop, T, U, gyroctl.initial_state(loop))
     >>> resp.outputs.shape[1]
     101
+
+    A first-order measurement filter on the drive axis's position:
+
+    >>> lag = control.tf([200.0], [1.0, 200.0], inputs="q[0]", outputs="q[0]", name="lag")
+    >>> loop = gyroctl.closed_loop("bpidgsmc", blocks=[lag])
+    >>> loop.output_labels[-1], loop.nstates
+    ('lag_q[0]', 7)
     """
     reference = reference or Reference()
     plant = as_dimensionless(plant)
+    blocks = as_blocks(blocks)
     if isinstance(controller, control.InputOutputSystem):
-        controller = as_system_controller(controller)
+        provided = tuple(n for b in blocks for n in b.output_labels)
+        controller = as_system_controller(controller, (*LOOP_SIGNALS, *provided))
     design = as_design(controller if controller is not None else ControllerDesign())
     if isinstance(design, ControllerDesign):
         controller = design.controller(x0, reference, plant=plant)
@@ -507,17 +586,63 @@ def closed_loop(
     else:
         ctrl_sys = controller_nlsys(controller, name="controller")
     ref_sys = reference_source(reference, name="reference")
-    outputs = [*STATE_NAMES, *REFERENCE_OUTPUTS, "u[0]", "u[1]", *controller.output_names]
+    systems = [plant_sys, ctrl_sys, ref_sys, *blocks]
+    connections, inputs, outputs = _wiring(plant_sys, ctrl_sys, blocks)
     loop = control.interconnect(
-        [plant_sys, ctrl_sys, ref_sys],
-        inputs=["d[0]", "d[1]", "omega_z"],
-        outputs=outputs,
+        systems,
+        connections=connections,
+        inplist=[specs for _, specs in inputs],
+        inputs=[n for n, _ in inputs],
+        outlist=[spec for _, spec in outputs],
+        outputs=[n for n, _ in outputs],
         name=name,
     )
     # What initial_state needs: the plant state the offset was computed for, and the
-    # controller's own initial state.
-    loop.gyroctl_initial = (np.asarray(x0, dtype=float).copy(), controller.initial_state.copy())
+    # initial states of the controller and of the blocks (zero).
+    blocks_x0 = np.zeros(sum(b.nstates for b in blocks))
+    loop.gyroctl_initial = (np.asarray(x0, dtype=float).copy(),
+                            np.concatenate([controller.initial_state, blocks_x0]))
     return loop
+
+
+_EXTERNAL = ("d[0]", "d[1]", "omega_z")
+
+
+def _wiring(plant_sys, ctrl_sys, blocks):
+    """Explicit connections, loop inputs and loop outputs (see :func:`closed_loop`)."""
+    # Who provides each signal so far: "system.signal", or None for a loop input.
+    provider: dict[str, str | None] = {n: None for n in _EXTERNAL}
+    provider.update({n: f"gyroscope.{n}" for n in STATE_NAMES})
+    provider.update({n: f"reference.{n}" for n in REFERENCE_OUTPUTS})
+    provider.update({n: f"controller.{n}" for n in ctrl_sys.output_labels})
+    feeds: dict[str, list[str]] = {n: [] for n in _EXTERNAL}  # loop input -> consumers
+    connections = []
+    outputs = [(n, f"gyroscope.{n}") for n in STATE_NAMES]
+    outputs += [(n, f"reference.{n}") for n in REFERENCE_OUTPUTS]
+    outputs += [(n, f"controller.{n}") for n in ctrl_sys.output_labels]
+
+    def connect(consumer: str, signal: str) -> None:
+        source = provider.get(signal)
+        if source is None:
+            feeds.setdefault(signal, []).append(f"{consumer}.{signal}")
+        else:
+            connections.append([f"{consumer}.{signal}", source])
+
+    for block in blocks:
+        for signal in block.input_labels:
+            connect(block.name, signal)
+        for signal in block.output_labels:
+            label = f"{block.name}_{signal}" if signal in provider else signal
+            if label in (n for n, _ in outputs):
+                raise ParameterError("block output", f"{block.name}.{signal}",
+                                     f"not repeat the loop output {label}")
+            outputs.append((label, f"{block.name}.{signal}"))
+            provider[signal] = f"{block.name}.{signal}"
+    for signal in plant_sys.input_labels:
+        connect("gyroscope", signal)
+    for signal in ctrl_sys.input_labels:
+        connect("controller", signal)
+    return connections, list(feeds.items()), outputs
 
 
 def initial_state(loop, x0=None) -> np.ndarray:

@@ -28,7 +28,6 @@ import numpy as np
 from gyroctl.config import Config, load_config
 from gyroctl.errors import ParameterError
 from gyroctl.scenario import Scenario
-from gyroctl.simulation import ClosedLoopResponse
 
 __all__ = ["Comparison", "compare", "interval"]
 
@@ -202,14 +201,12 @@ def compare(config: Config | None = None, kinds=None, *, controllers=(), runs: i
                                _loop_figures(design, plant, phi), verdict_))
         names.append(kind)
     for user in controllers:
-        metrics, diverged = [], []
-        resp0 = None
-        for i, p in enumerate(plants):
-            resp = scenario.simulate(user, run=i) if p is plant else _on_plant(
-                scenario, user, p, i)
-            metrics.append(resp.metrics)
-            diverged.append(resp.diverged)
-            resp0 = resp0 or resp
+        # A python-control system's runs go to forked processes, a compiled
+        # Controller's to the fast engine's threads (simulate_batch).
+        batch = simulate_batch(user, n, plants=plants, reference=scenario.reference,
+                               disturbance=scenario.disturbance, settings=scenario.settings)
+        metrics, diverged = batch.metrics, batch.diverged
+        resp0 = scenario.simulate(user)
         name = getattr(user, "name", "user")
         examples[name] = resp0
         engine = resp0.settings.engine
@@ -223,9 +220,3 @@ def compare(config: Config | None = None, kinds=None, *, controllers=(), runs: i
         names.append(name)
     return Comparison(names, rows, examples, runs, uncertain, time.perf_counter() - start)
 
-
-def _on_plant(scenario, user, plant, run) -> ClosedLoopResponse:
-    from gyroctl.simulation import simulate
-
-    return simulate(user, plant=plant, reference=scenario.reference,
-                    disturbance=scenario.disturbance, settings=scenario.settings, run=run)
