@@ -45,7 +45,7 @@ from gyroctl.simulation import (
     run_metrics,
     warn_no_steady_state,
 )
-from gyroctl.sources import Disturbance, Reference
+from gyroctl.sources import Disturbance, RateProfile, Reference
 from gyroctl.systems import SystemController, as_system_controller
 
 __all__ = ["BatchResult", "simulate_batch"]
@@ -166,6 +166,7 @@ def simulate_batch(
     trajectories: bool = False,
     decimate: int = 100,
     surface_tolerance: float = 1.0,
+    rate: RateProfile | None = None,
 ) -> BatchResult:
     """Run ``n_runs`` closed loops on all cores.
 
@@ -205,6 +206,9 @@ def simulate_batch(
         Decimation of the kept trajectories.
     surface_tolerance : float
         Band for the reaching time [surface units].
+    rate : RateProfile, optional
+        The true rate ``omega_z(t)`` of every run, on each run's plant's ``omega_z``
+        (default constant). The design-rate rule of :func:`~gyroctl.simulate` applies.
 
     Returns
     -------
@@ -257,27 +261,32 @@ def simulate_batch(
     keep = np.arange(0, n_steps + 1, decimate)
     n_keep = keep.size
 
+    rate = rate or RateProfile()
     controllers = [_resolve(c) for c in controllers]
+    controllers = [c.for_rate(rate) if isinstance(c, ControllerDesign) else c
+                   for c in controllers]
 
     def one(i: int):
         c = controllers[i]
         plant = plant_list[i]
         samples = disturbance.samples(n_samples, i)
+        rate_vec = rate.as_array(plant.omega_z)
         if isinstance(c, SystemController):
-            raw = python_control_run(c, plant, x0_arr[i], reference, samples, sps, settings)
+            raw = python_control_run(c, plant, x0_arr[i], reference, samples, sps, settings,
+                                     rate=rate_vec)
         else:
             if isinstance(c, ControllerDesign):
                 c = c.controller(x0_arr[i], reference, plant=plant)
             raw = run_loop(c, plant.as_array(), x0_arr[i], ref_vec, samples,
                            steps_per_sample=sps, step=settings.step, n_steps=n_steps,
                            method=settings.method, bound=settings.state_bound,
-                           decimate=state_decimate)
+                           decimate=state_decimate, rate=rate_vec)
         kept = None
         if trajectories:
             k = keep[keep < raw.t.size]
             q = raw.plant_states[0:2, k]
             kept = (q, q - reference.evaluate(raw.t[k])[0:2], raw.control[:, k])
-        return (run_metrics(raw, c, plant, reference, settings, surface_tolerance),
+        return (run_metrics(raw, c, plant, reference, settings, surface_tolerance, rate_vec),
                 bool(raw.diverged), raw.divergence or "completed", kept)
 
     workers = workers or os.cpu_count() or 1

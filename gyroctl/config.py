@@ -65,6 +65,9 @@ class Config:
         The dotted keys the file sets (``"controller.rho"``).
     kinds : tuple of str
         The controller kinds the keys were checked against.
+    present : frozenset of str
+        The dotted tables the file holds, even empty ones (a table whose presence
+        switches a behaviour on, such as ``[readout]``, may have no keys).
     """
 
     resolved: dict
@@ -74,6 +77,21 @@ class Config:
     )
     given: frozenset = frozenset()
     kinds: tuple[str, ...] = ()
+    present: frozenset = frozenset()
+
+    def has(self, table: str) -> bool:
+        """Whether the file holds table ``table`` (a dotted name), with keys or not.
+
+        Parameters
+        ----------
+        table : str
+            The dotted table name (``"readout"``).
+
+        Returns
+        -------
+        bool
+        """
+        return table in self.present
 
     @property
     def source(self) -> str:
@@ -246,10 +264,15 @@ def parse_config(data: dict, *, source: str | None = None, path: Path | None = N
             raise ConfigError(f"{_where(source, name)} = {_show(value)}: must be a table")
 
     values: dict[str, dict] = {}
+    present = set()
     for table in tables.values():
         node = data
+        found = True
         for part in table.name.split("."):
+            found = found and isinstance(node, dict) and part in node
             node = node.get(part, {}) if isinstance(node, dict) else {}
+        if found:
+            present.add(table.name)
         if not isinstance(node, dict):
             raise ConfigError(f"{_where(source, table.name)} = {_show(node)}: must be a table")
         given = {k: v for k, v in node.items() if f"{table.name}.{k}" not in tables}
@@ -296,14 +319,14 @@ def parse_config(data: dict, *, source: str | None = None, path: Path | None = N
 
     given_keys = frozenset(f"{t}.{k}" for t, vals in values.items() for k in vals)
     kinds = (resolved["controller"]["kind"],) if kinds is None else _check_kinds(kinds, source)
-    active = {"controller.kind": kinds,
-              "disturbance.kind": (resolved["disturbance"]["kind"],)}
+    active = _active(kinds, resolved)
     error = unused_keys_error(sorted(given_keys, key=SPEC.keys().index), active, source)
     if error is not None:
         raise error
     # Order the resolved tables as the spec does.
     ordered = {"gyroscope": resolved.pop("gyroscope"), **resolved}
     return Config(resolved=ordered, path=path, gyroscope=gyro, given=given_keys,
+                  present=frozenset(present),
                   kinds=kinds)
 
 
@@ -397,12 +420,27 @@ def _comment(param: Param, users: tuple[str, ...] | None) -> str:
     text = param.doc
     if param.unit:
         text += f" [{param.unit}]"
+    if param.derived:
+        text += f"; when not given: {param.derived}"
     allowed = param.allowed
     if allowed:
         text += "; one of " + ", ".join(json.dumps(c) for c in allowed)
     if users:
         text += f"; used by {', '.join(users)}"
     return text
+
+
+def _active(kinds, resolved: dict | None) -> dict[str, tuple[str, ...]]:
+    """The active variants of every selector: the command's controller kinds, and the
+    configured (or, without ``resolved``, the default) variant of each other one."""
+    active = {"controller.kind": tuple(kinds)}
+    for key in SPEC.selectors:
+        if key != "controller.kind":
+            table, name = key.rsplit(".", 1)
+            value = (resolved[table][name] if resolved is not None
+                     else SPEC.table(table).param(name).default)
+            active[key] = (value,)
+    return active
 
 
 def default_config_text(kinds: Iterable[str] | str | None = None) -> str:
@@ -427,8 +465,7 @@ def default_config_text(kinds: Iterable[str] | str | None = None) -> str:
     elif isinstance(kinds, str):
         kinds = (kinds,)
     kinds = _check_kinds(kinds, None)
-    disturbance = SPEC.table("disturbance").param("kind").default
-    active = {"controller.kind": kinds, "disturbance.kind": (disturbance,)}
+    active = _active(kinds, None)
     lines = [
         "# gyroctl configuration (TOML). Every key is optional: a missing key takes the",
         "# value shown here; an unknown key or table is an error, and so is a key that",
@@ -453,7 +490,8 @@ def default_config_text(kinds: Iterable[str] | str | None = None) -> str:
             all_users = next((s.users(dotted) for s in SPEC.selectors.values()
                               if s.users(dotted) and len(s.users(dotted)) < len(s.names)),
                              None)
-            shown.append((f"{'' if applies else '# '}{param.name} = {_toml_value(value)}",
+            commented = not applies or bool(param.derived)
+            shown.append((f"{'# ' if commented else ''}{param.name} = {_toml_value(value)}",
                           _comment(param, all_users)))
         width = max(len(a) for a, _ in shown)
         for assignment, comment in shown:
@@ -477,13 +515,17 @@ def to_toml(config: Config) -> str:
         TOML text that :func:`load_config` (with the same ``kinds``) reads back to the
         same configuration.
     """
-    active = {"controller.kind": config.kinds,
-              "disturbance.kind": (config.resolved["disturbance"]["kind"],)}
+    active = _active(config.kinds, config.resolved)
     lines: list[str] = []
 
     def emit(prefix: str, node: dict) -> None:
         scalars = {k: v for k, v in node.items() if not isinstance(v, dict)
                    and SPEC.applies(f"{prefix}.{k}", active)[0]}
+        switch = prefix in SPEC.tables and SPEC.tables[prefix].switch
+        if switch and not config.has(prefix):
+            scalars = {}
+        elif switch and not scalars:
+            lines.extend([f"[{prefix}]", ""])
         if scalars:
             lines.append(f"[{prefix}]")
             lines.extend(f"{k} = {_toml_value(v)}" for k, v in scalars.items())

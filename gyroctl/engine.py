@@ -9,7 +9,9 @@ around them is compiled here, once, and cached across processes.
 
 The disturbance is held over each sample of length ``sample_time`` (a multiple of the
 step): every stage of a step sees the sample in force at the step's start, which is
-exactly a zero-order hold for a sample time equal to the step.
+exactly a zero-order hold for a sample time equal to the step. The true rate
+``omega_z(t)`` (:class:`gyroctl.sources.RateProfile`) is a continuous signal: every
+stage sees its value at the stage's time.
 
 A run stops early when a plant state becomes non-finite or leaves ``[-bound, bound]``,
 or a controller state becomes non-finite; what it computed until then is kept.
@@ -25,7 +27,7 @@ from numba import types
 
 from gyroctl._numba import LAW_TYPE, kernel
 from gyroctl.laws.design import Controller
-from gyroctl.laws.reference import sinusoid_reference
+from gyroctl.laws.reference import rate_at, sinusoid_reference
 from gyroctl.plant import gyroscope_acceleration
 
 __all__ = ["METHODS", "EngineRun", "run_loop"]
@@ -36,14 +38,14 @@ METHODS = {"rk4": 0, "euler": 1}
 _A1 = types.float64[::1]
 _A2 = types.float64[:, ::1]
 _KERNEL_SIGNATURE = types.void(
-    LAW_TYPE, _A1, _A1, _A1, _A1, _A1, _A2, types.int64, types.float64, types.int64,
-    types.int64, types.float64, _A2, _A2, _A2, _A2, types.int64, types.int64[::1],
+    LAW_TYPE, _A1, _A1, _A1, _A1, _A1, _A1, _A2, types.int64, types.float64, types.int64,
+    types.int64, types.float64, _A2, _A2, _A2, _A2, _A2, types.int64, types.int64[::1],
 )
 
 
 @kernel(_KERNEL_SIGNATURE)
-def _run_kernel(law, plant, x0, xc0, p, ref, dist, steps_per_sample, h, n_steps, method,
-                bound, ylog, ulog, olog, xclog, decimate, status):
+def _run_kernel(law, plant, rate, x0, xc0, p, ref, dist, steps_per_sample, h, n_steps, method,
+                bound, ylog, ulog, uefflog, olog, xclog, decimate, status):
     nc = xc0.size
     nout = olog.shape[1]
     x = x0.copy()
@@ -85,9 +87,18 @@ def _run_kernel(law, plant, x0, xc0, p, ref, dist, steps_per_sample, h, n_steps,
                 ulog[k, 1] = u[1]
                 for i in range(nout):
                     olog[k, i] = out[i]
+            # The control the step applies: the method's weighted mean of its stages.
+            wu = 1.0 if n_stages == 1 else (1.0 / 6.0 if s == 0 or s == 3 else 1.0 / 3.0)
+            if s == 0:
+                uefflog[k, 0] = wu * u[0]
+                uefflog[k, 1] = wu * u[1]
+            else:
+                uefflog[k, 0] += wu * u[0]
+                uefflog[k, 1] += wu * u[1]
             acc0, acc1 = gyroscope_acceleration(
                 xt[0], xt[1], xt[2], xt[3], u[0] + d0, u[1] + d1,
-                plant[0], plant[1], plant[2], plant[3], plant[4], plant[5], plant[6],
+                plant[0], plant[1], plant[2], plant[3], plant[4], plant[5],
+                rate_at(t + a, rate),
             )
             kx[s, 0] = xt[2]
             kx[s, 1] = xt[3]
@@ -132,6 +143,9 @@ def _run_kernel(law, plant, x0, xc0, p, ref, dist, steps_per_sample, h, n_steps,
         ulog[done, 1] = np.nan
         for i in range(nout):
             olog[done, i] = np.nan
+    # No step follows the last point.
+    uefflog[done, 0] = np.nan
+    uefflog[done, 1] = np.nan
     status[0] = done
     status[1] = bad
     status[2] = row
@@ -164,6 +178,11 @@ class EngineRun:
     signals : dict, optional
         Further signals of the loop by name, each ``(len(t),)``: the outputs of the
         extra blocks of a python-control loop (:func:`gyroctl.systems.closed_loop`).
+    applied_control : numpy.ndarray, optional
+        ``(2, len(t))``: the control each step ``[t_k, t_k+1]`` applies, the method's
+        weighted mean of its stages' ``u`` (RK4: 1/6, 1/3, 1/3, 1/6); NaN at the last
+        point. It differs from ``control`` (``u`` at ``t_k``) where the law switches
+        within a step. ``None`` where not computed.
     """
 
     t: np.ndarray
@@ -176,6 +195,7 @@ class EngineRun:
     diverged: bool
     divergence: str | None
     signals: dict | None = None
+    applied_control: np.ndarray | None = None
 
 
 def run_loop(
@@ -193,6 +213,7 @@ def run_loop(
     decimate: int = 1,
     initial_controller_state: np.ndarray | None = None,
     parameters: np.ndarray | None = None,
+    rate: np.ndarray | None = None,
 ) -> EngineRun:
     """Run one closed loop on the compiled engine.
 
@@ -225,6 +246,9 @@ def run_loop(
     initial_controller_state, parameters : numpy.ndarray, optional
         Override the controller's initial state and parameter vector (of the same
         lengths).
+    rate : numpy.ndarray, optional
+        The rate vector of :meth:`gyroctl.sources.RateProfile.as_array`; default the
+        plant's constant ``omega_z`` (``plant[6]``).
 
     Returns
     -------
@@ -247,15 +271,20 @@ def run_loop(
     nout = controller.n_outputs
     ylog = np.empty((n_steps + 1, 4))
     ulog = np.empty((n_steps + 1, 2))
+    uefflog = np.empty((n_steps + 1, 2))
     olog = np.empty((n_steps + 1, nout))
     n_rows = n_steps // decimate + 2
     xclog = np.empty((n_rows, nc))
     status = np.zeros(3, dtype=np.int64)
+    plant = np.ascontiguousarray(plant, dtype=float)
+    if rate is None:
+        rate = np.zeros(8)
+        rate[1] = plant[6]  # code 0: constant
     _run_kernel(
-        controller.law, np.ascontiguousarray(plant, dtype=float),
+        controller.law, plant, np.ascontiguousarray(rate, dtype=float),
         np.ascontiguousarray(x0, dtype=float), xc0, p,
         np.ascontiguousarray(reference, dtype=float), dist, int(steps_per_sample),
-        float(step), int(n_steps), METHODS[method], float(bound), ylog, ulog, olog, xclog,
+        float(step), int(n_steps), METHODS[method], float(bound), ylog, ulog, uefflog, olog, xclog,
         int(decimate), status,
     )
     done, bad, rows = (int(v) for v in status)
@@ -280,4 +309,5 @@ def run_loop(
         disturbance=np.ascontiguousarray(dist_t),
         diverged=bad >= 0,
         divergence=divergence,
+        applied_control=uefflog[: done + 1].T.copy(),
     )

@@ -1,7 +1,7 @@
 """A simulation scenario built from a validated config: plant, controller, signals.
 
 :meth:`Scenario.from_config` turns the ``[gyroscope]``, ``[controller]``,
-``[reference]``, ``[disturbance]`` and ``[simulation]`` tables into the objects the
+``[reference]``, ``[disturbance]``, ``[rate]`` and ``[simulation]`` tables into the objects the
 simulation takes, and reports a value that the objects reject as a config error
 naming the table, the key and the value.
 """
@@ -15,8 +15,9 @@ from gyroctl.config import Config
 from gyroctl.errors import ParameterError
 from gyroctl.laws.design import ControllerDesign
 from gyroctl.parameters import DimensionlessParameters, as_dimensionless
+from gyroctl.readout import Readout
 from gyroctl.simulation import ClosedLoopResponse, SimulationSettings, simulate
-from gyroctl.sources import Disturbance, Reference
+from gyroctl.sources import Disturbance, RateProfile, Reference
 
 __all__ = ["Scenario"]
 
@@ -38,6 +39,10 @@ class Scenario:
         The disturbance.
     settings : SimulationSettings
         Horizon, step, method, engine, initial state ``x0``.
+    rate : RateProfile
+        The true rate profile (constant: the plant's ``omega_z``).
+    readout : Readout or None
+        The rate readout, when ``[readout]`` is given.
     """
 
     plant: DimensionlessParameters
@@ -45,6 +50,8 @@ class Scenario:
     reference: Reference
     disturbance: Disturbance
     settings: SimulationSettings
+    rate: RateProfile = dataclasses.field(default_factory=RateProfile)
+    readout: Readout | None = None
 
     @classmethod
     def from_config(cls, config: Config) -> Scenario:
@@ -76,11 +83,14 @@ class Scenario:
         reference = build("reference", Reference)
         disturbance = build("disturbance", Disturbance)
         settings = build("simulation", SimulationSettings)
+        folder = config.path.parent if config.path is not None else "."
+        rate = build("rate", lambda **values: RateProfile(**_resolve_file(values, folder)))
         try:
             settings.steps_per_sample(disturbance)
         except ParameterError as exc:
             raise config.error("disturbance", exc, "sample_time") from None
-        return cls(plant, design, reference, disturbance, settings)
+        readout = build("readout", Readout) if config.has("readout") else None
+        return cls(plant, design, reference, disturbance, settings, rate, readout)
 
     def replace(self, **changes) -> Scenario:
         """A copy with some fields changed.
@@ -115,6 +125,17 @@ class Scenario:
         """
         return simulate(
             design or self.design, plant=self.plant, reference=self.reference,
-            disturbance=self.disturbance, settings=self.settings, run=run,
+            disturbance=self.disturbance, settings=self.settings, run=run, rate=self.rate,
+            readout=self.readout,
             **setting_changes,
         )
+
+
+def _resolve_file(values: dict, folder) -> dict:
+    """``[rate] file`` relative to the config file's folder."""
+    import os
+
+    file = values.get("file")
+    if file and not os.path.isabs(file):
+        values = {**values, "file": os.path.join(os.fspath(folder), file)}
+    return values

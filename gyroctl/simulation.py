@@ -32,6 +32,7 @@ import numpy as np
 from gyroctl.engine import EngineRun, run_loop
 from gyroctl.errors import NegativeResult, ParameterError
 from gyroctl.laws.design import Controller, ControllerDesign, as_design
+from gyroctl.laws.reference import rate_at, rate_profile_grid
 from gyroctl.metrics import compute_metrics
 from gyroctl.parameters import (
     PAPER_DIMENSIONLESS,
@@ -40,7 +41,8 @@ from gyroctl.parameters import (
     as_dimensionless,
 )
 from gyroctl.plant import STATE_NAMES
-from gyroctl.sources import Disturbance, Reference
+from gyroctl.readout import Readout, rate_readout
+from gyroctl.sources import Disturbance, RateProfile, Reference
 from gyroctl.spec import SPEC, record
 from gyroctl.systems import (
     LOOP_SIGNALS,
@@ -240,13 +242,20 @@ def warn_no_steady_state(settings: SimulationSettings) -> None:
             "dynamics_estimate_rms_error) are null", UserWarning, stacklevel=3)
 
 
-def _true_gamma(plant: DimensionlessParameters, states: np.ndarray) -> np.ndarray:
+def _true_gamma(plant: DimensionlessParameters, states: np.ndarray,
+                t: np.ndarray | None = None, rate_vec: np.ndarray | None = None) -> np.ndarray:
+    """``Gamma(X) = -(D + 2 Omega(t)) q' - K q`` along a run (Omega of the true rate)."""
     q, dq = states[0:2], states[2:4]
-    return -(plant.damping_coriolis() @ dq) - plant.stiffness @ q
+    if rate_vec is None:
+        return -(plant.damping_coriolis() @ dq) - plant.stiffness @ q
+    wz = np.empty(t.size)
+    rate_profile_grid(np.ascontiguousarray(t, dtype=float), rate_vec, wz)
+    coriolis = 2.0 * wz * np.array([-dq[1], dq[0]])
+    return -(plant.damping @ dq) - coriolis - plant.stiffness @ q
 
 
 def python_control_run(controller, plant, x0, reference, samples, sps, settings,
-                       blocks=()):
+                       blocks=(), rate=None, applied=False):
     """Step the python-control interconnection's right-hand side with a fixed step.
 
     Parameters
@@ -268,6 +277,12 @@ def python_control_run(controller, plant, x0, reference, samples, sps, settings,
     blocks : sequence of python-control systems, optional
         Extra blocks of the loop (:func:`gyroctl.systems.closed_loop`); their states
         start at zero and their outputs are kept as ``signals``.
+    rate : numpy.ndarray, optional
+        The rate vector (:meth:`gyroctl.sources.RateProfile.as_array`), evaluated at
+        every stage; default the plant's constant ``omega_z``.
+    applied : bool, optional
+        Also compute the control each step applies (``applied_control``: the
+        outputs at every stage, which costs three more output evaluations a step).
 
     Returns
     -------
@@ -291,21 +306,37 @@ def python_control_run(controller, plant, x0, reference, samples, sps, settings,
     states = np.empty((n + 1, x.size))
     outs = np.empty((n + 1, sys.noutputs))
     states[0] = x
-    wz = plant.omega_z
+    rate = RateProfile().as_array(plant.omega_z) if rate is None else rate
+    labels = list(sys.output_labels)
+    u_rows = [labels.index("u[0]"), labels.index("u[1]")]
+    u_applied = np.full((n + 1, 2), np.nan) if applied else None
     done, bad = n, -1
     rk4 = settings.method == "rk4"
     for k in range(n):
         t = k * h
         d = samples[k // sps]
-        u = np.array([d[0], d[1], wz])
+        u = np.array([d[0], d[1], rate_at(t, rate)])
         outs[k] = sys.output(t, x, u)
         k1 = sys.dynamics(t, x, u)
         if rk4:
-            k2 = sys.dynamics(t + h / 2, x + h / 2 * k1, u)
-            k3 = sys.dynamics(t + h / 2, x + h / 2 * k2, u)
-            k4 = sys.dynamics(t + h, x + h * k3, u)
+            u[2] = rate_at(t + h / 2, rate)
+            x2 = x + h / 2 * k1
+            k2 = sys.dynamics(t + h / 2, x2, u)
+            x3 = x + h / 2 * k2
+            k3 = sys.dynamics(t + h / 2, x3, u)
+            if applied:
+                mid = (sys.output(t + h / 2, x2, u)[u_rows]
+                       + sys.output(t + h / 2, x3, u)[u_rows])
+            u[2] = rate_at(t + h, rate)
+            x4 = x + h * k3
+            k4 = sys.dynamics(t + h, x4, u)
+            if applied:
+                u_applied[k] = (outs[k, u_rows] + 2 * mid
+                                + sys.output(t + h, x4, u)[u_rows]) / 6
             x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         else:
+            if applied:
+                u_applied[k] = outs[k, u_rows]
             x = x + h * k1
         states[k + 1] = x
         over = np.flatnonzero(~(np.abs(x[:4]) <= settings.state_bound))
@@ -317,12 +348,10 @@ def python_control_run(controller, plant, x0, reference, samples, sps, settings,
     t_last = done * h
     d = samples[min(done // sps, samples.shape[0] - 1)]
     if bad < 0:
-        outs[done] = sys.output(t_last, states[done], [d[0], d[1], wz])
+        outs[done] = sys.output(t_last, states[done], [d[0], d[1], rate_at(t_last, rate)])
     else:
         outs[done] = np.nan
     outs = outs[: done + 1].T
-    labels = list(sys.output_labels)
-    u_rows = [labels.index("u[0]"), labels.index("u[1]")]
     o_rows = [labels.index(name) for name in controller.output_names]
     divergence = None
     if bad >= 0:
@@ -344,6 +373,7 @@ def python_control_run(controller, plant, x0, reference, samples, sps, settings,
         diverged=bad >= 0,
         divergence=divergence,
         signals=extra or None,
+        applied_control=u_applied[: done + 1].T.copy() if applied else None,
     )
 
 
@@ -357,6 +387,8 @@ def simulate(
     run: int = 0,
     surface_tolerance: float = 1.0,
     blocks=(),
+    rate: RateProfile | None = None,
+    readout: Readout | None = None,
     **setting_changes,
 ) -> ClosedLoopResponse:
     """Simulate a closed loop with a fixed step; return every signal and the metrics.
@@ -387,6 +419,15 @@ def simulate(
         Extra blocks in the loop (sensors, filters, actuators), placed by signal name
         as in :func:`gyroctl.systems.closed_loop`; their outputs are kept as signals
         (``lag_q[0]``). With blocks the loop runs on the python-control engine.
+    rate : RateProfile, optional
+        The true rate ``omega_z(t)``; default constant, the plant's ``omega_z``. Under
+        a non-constant profile a design that was not given ``design_rate`` assumes 0
+        (:meth:`ControllerDesign.for_rate`). The response's signal ``omega_z`` is the
+        true rate.
+    readout : Readout, optional
+        Add the signal ``omega_z_readout``, the rate read from the loop's signals
+        (:func:`gyroctl.readout.rate_readout`; the nominal ``D``, ``K`` are the design's,
+        or the plant's for a controller without a design). Default: no readout.
     **setting_changes
         Fields of :class:`SimulationSettings` to change (``t_final=5``, ``x0=...``).
 
@@ -417,6 +458,10 @@ def simulate(
     disturbance = disturbance or Disturbance()
     true_plant = as_dimensionless(plant)
     x0 = np.asarray(settings.x0, dtype=float)
+    rate = rate or RateProfile()
+    rate_vec = rate.as_array(true_plant.omega_z)
+    if isinstance(controller, str | ControllerDesign):
+        controller = as_design(controller).for_rate(rate)
     blocks = as_blocks(blocks)
     if blocks and isinstance(controller, control.InputOutputSystem):
         provided = tuple(n for b in blocks for n in b.output_labels)
@@ -449,17 +494,18 @@ def simulate(
         raw = run_loop(
             ctrl, true_plant.as_array(), x0, reference.as_array(), samples,
             steps_per_sample=sps, step=settings.step, n_steps=settings.n_steps,
-            method=settings.method, bound=settings.state_bound,
+            method=settings.method, bound=settings.state_bound, rate=rate_vec,
         )
     else:
         raw = python_control_run(ctrl, true_plant, x0, reference, samples, sps, settings,
-                                 blocks)
-    return _response(raw, ctrl, true_plant, reference, settings, surface_tolerance)
+                                 blocks, rate_vec, applied=readout is not None)
+    return _response(raw, ctrl, true_plant, reference, settings, surface_tolerance,
+                     rate_vec, readout)
 
 
 def run_metrics(raw: EngineRun, ctrl: Controller, plant: DimensionlessParameters,
                 reference: Reference, settings: SimulationSettings,
-                surface_tolerance: float = 1.0) -> dict:
+                surface_tolerance: float = 1.0, rate_vec: np.ndarray | None = None) -> dict:
     """The metrics of one raw run (see :mod:`gyroctl.metrics`).
 
     Parameters
@@ -476,6 +522,9 @@ def run_metrics(raw: EngineRun, ctrl: Controller, plant: DimensionlessParameters
         Gives the transient.
     surface_tolerance : float
         Band for the reaching time [surface units].
+    rate_vec : numpy.ndarray, optional
+        The true rate's vector (:meth:`gyroctl.sources.RateProfile.as_array`), for
+        ``Gamma(X)``; default the plant's constant ``omega_z``.
 
     Returns
     -------
@@ -501,7 +550,7 @@ def run_metrics(raw: EngineRun, ctrl: Controller, plant: DimensionlessParameters
     return compute_metrics(
         t, error, raw.control,
         surface=rows("s"),
-        gamma=_true_gamma(plant, raw.plant_states) if has_rbf else None,
+        gamma=_true_gamma(plant, raw.plant_states, t, rate_vec) if has_rbf else None,
         gamma_hat=rows("gamma_hat") if has_rbf else None,
         theta_times=raw.controller_times if theta is not None else None,
         theta=theta,
@@ -511,19 +560,26 @@ def run_metrics(raw: EngineRun, ctrl: Controller, plant: DimensionlessParameters
 
 
 def _response(raw: EngineRun, ctrl: Controller, plant, reference, settings,
-              surface_tolerance) -> ClosedLoopResponse:
+              surface_tolerance, rate_vec, readout=None) -> ClosedLoopResponse:
     t = raw.t
     ref = reference.evaluate(t)
     q = raw.plant_states
     error = q[0:2] - ref[0:2]
-    gamma = _true_gamma(plant, q)
+    gamma = _true_gamma(plant, q, t, rate_vec)
     names = list(ctrl.output_names)
-    metrics = run_metrics(raw, ctrl, plant, reference, settings, surface_tolerance)
-    extra = raw.signals or {}
+    metrics = run_metrics(raw, ctrl, plant, reference, settings, surface_tolerance, rate_vec)
+    extra = dict(raw.signals or {})
+    if readout is not None:
+        design = getattr(ctrl, "design", None)
+        nominal = design.nominal(plant) if design is not None else plant
+        extra["omega_z_readout"] = rate_readout(t, q[0:2], q[2:4], raw.applied_control,
+                                                nominal, readout.window)
+    wz = np.empty(t.size)
+    rate_profile_grid(np.ascontiguousarray(t), rate_vec, wz)
     labels = [*STATE_NAMES, *REFERENCE_OUTPUTS, "u[0]", "u[1]", *names,
-              "d[0]", "d[1]", "e[0]", "e[1]", "gamma[0]", "gamma[1]", *extra]
+              "d[0]", "d[1]", "e[0]", "e[1]", "gamma[0]", "gamma[1]", "omega_z", *extra]
     y = np.vstack([q, ref, raw.control, raw.outputs, raw.disturbance, error, gamma,
-                   *(np.atleast_2d(v) for v in extra.values())])
+                   wz[None, :], *(np.atleast_2d(v) for v in extra.values())])
     same_grid = raw.controller_times.size == t.size
     states = np.vstack([q, raw.controller_states]) if same_grid else q
     state_labels = [*STATE_NAMES, *ctrl.state_names] if same_grid else list(STATE_NAMES)

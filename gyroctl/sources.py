@@ -5,6 +5,9 @@
 * :class:`Disturbance`: ``none``, ``constant`` (``value`` per axis), ``sinusoid``
   (``amplitude``, ``frequency``, ``phase`` per axis) or ``gaussian`` (``std`` per axis,
   10 in the paper), each sampled every ``sample_time`` and held between samples.
+* :class:`RateProfile`: the true rate ``omega_z(t)`` (the ``[rate]`` table): constant
+  (the plant's own ``omega_z``), a step, a sinusoid, a ramp, or a table read from a
+  CSV file; evaluated at every stage of the integrator, not held.
 
 Random disturbances are drawn in numpy from ``SeedSequence(seed).spawn(N)[i]`` for
 run ``i`` of a batch; a single run is run 0. So a run gives the same disturbance
@@ -15,12 +18,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from gyroctl.errors import ParameterError
 from gyroctl.spec import SPEC, record
 
-__all__ = ["DISTURBANCE_KINDS", "Disturbance", "Reference", "seed_sequence"]
+__all__ = ["DISTURBANCE_KINDS", "RATE_KINDS", "Disturbance", "RateProfile", "Reference",
+           "seed_sequence"]
 
 DISTURBANCE_KINDS = SPEC.selectors["disturbance.kind"].names
 """The disturbance kinds (from the spec)."""
+RATE_KINDS = SPEC.selectors["rate.kind"].names
+"""The rate profiles (from the spec)."""
 
 
 @record(SPEC, "reference")
@@ -159,3 +166,127 @@ class Disturbance:
         k = np.floor(np.asarray(t, dtype=float) / self.sample_time * (1 + 1e-12) + 1e-9)
         k = np.clip(k.astype(np.int64), 0, samples.shape[0] - 1)
         return np.moveaxis(samples[k], -1, 0)
+
+
+@record(SPEC, "rate", selector="kind")
+class RateProfile:
+    """The true angular rate ``omega_z(t)`` fed to the plant (the ``[rate]`` table).
+
+    With ``Omega0`` the plant's own dimensionless rate (``[gyroscope] omega_z``, the
+    ``base`` of :meth:`evaluate`): ``constant`` is ``Omega0``; ``step`` is ``Omega0``,
+    then ``Omega0 + amplitude`` from ``t = start``; ``sinusoid`` is ``Omega0 +
+    amplitude sin(frequency t + phase)``; ``ramp`` is ``Omega0 + slope (t - start)``
+    from ``t = start``; ``table`` is the rate of a CSV file of rows ``t, omega_z``
+    itself (``Omega0`` unused), interpolated linearly and held beyond its ends. Rates
+    per dimensionless time unit (``Omega_z / omega0``). Both engines evaluate it at
+    every stage of the integrator.
+
+    {parameters}
+
+    Raises
+    ------
+    ParameterError
+        For a table that cannot be read, has fewer than 2 rows, non-finite values or
+        times that do not increase, naming the file and the row.
+
+    Examples
+    --------
+    >>> from gyroctl.sources import RateProfile
+    >>> step = RateProfile(kind="step", amplitude=0.05, start=10.0)
+    >>> step.evaluate([0.0, 10.0], base=0.1).round(12).tolist()
+    [0.1, 0.15]
+    """
+
+    def _check(self):
+        table = None
+        if self.kind == "table":
+            table = _read_rate_table(self.file)
+        object.__setattr__(self, "_table", table)
+
+    @property
+    def is_constant(self) -> bool:
+        """Whether the rate is the plant's constant ``omega_z`` (the ``constant`` kind)."""
+        return self.kind == "constant"
+
+    def as_array(self, base: float) -> np.ndarray:
+        """The engine's rate vector (see :func:`gyroctl.laws.reference.rate_at`).
+
+        Parameters
+        ----------
+        base : float
+            ``Omega0``, the plant's dimensionless rate [-].
+
+        Returns
+        -------
+        numpy.ndarray
+        """
+        from gyroctl.laws.reference import RATE_CODES
+
+        table = self._table
+        n = 0 if table is None else table.shape[1]
+        head = [RATE_CODES[self.kind], float(base)]
+        for name in ("amplitude", "frequency", "phase", "start", "slope"):
+            head.append(float(getattr(self, name)))
+        head.append(float(n))
+        parts = [np.array(head)]
+        if table is not None:
+            parts += [table[0], table[1]]
+        return np.ascontiguousarray(np.concatenate(parts))
+
+    def evaluate(self, t, base: float) -> np.ndarray:
+        """``omega_z`` at times ``t``.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Dimensionless times [-].
+        base : float
+            ``Omega0``, the plant's dimensionless rate [-].
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape of ``t`` [-].
+        """
+        from gyroctl.laws.reference import rate_profile_grid
+
+        t = np.asarray(t, dtype=float)
+        flat = np.ascontiguousarray(t.reshape(-1))
+        out = np.empty(flat.size)
+        rate_profile_grid(flat, self.as_array(base), out)
+        return out.reshape(t.shape)
+
+
+def _read_rate_table(path: str) -> np.ndarray:
+    """Rows ``t, omega_z`` of a CSV file as a ``(2, n)`` array, checked."""
+    import csv
+
+    if not path:
+        raise ParameterError("file", path, "name a CSV file of rows t, omega_z for the "
+                             "table rate profile")
+    try:
+        with open(path, newline="") as fh:
+            rows = [r for r in csv.reader(fh) if r and any(c.strip() for c in r)]
+    except OSError as exc:
+        raise ParameterError("file", path, f"be a readable CSV file ({exc.strerror})") \
+            from None
+    values = []
+    for number, row in enumerate(rows, start=1):
+        try:
+            values.append((float(row[0]), float(row[1])))
+        except (ValueError, IndexError):
+            if number == 1 and not values:
+                continue  # a header row
+            raise ParameterError("file", path, f"have two numbers t, omega_z on every row "
+                                 f"(row {number}: {','.join(row)})") from None
+    table = np.array(values, dtype=float).T.reshape(2, -1)
+    if table.shape[1] < 2:
+        raise ParameterError("file", path, "have at least 2 rows t, omega_z")
+    if not np.all(np.isfinite(table)):
+        raise ParameterError("file", path, "hold finite numbers only")
+    steps = np.diff(table[0])
+    if np.any(steps <= 0):
+        row = int(np.flatnonzero(steps <= 0)[0]) + 2
+        raise ParameterError("file", path, f"have increasing times t (row {row} of the "
+                             "data does not)")
+    return np.ascontiguousarray(table)

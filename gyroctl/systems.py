@@ -125,8 +125,8 @@ def _named_system(system, what: str):
     inputs, outputs = list(system.input_labels), list(system.output_labels)
     default_in = bool(inputs) and all(n.startswith("u[") for n in inputs)
     default_out = all(n.startswith("y[") for n in outputs)
-    if what == "controller" and (default_in or default_out) or what != "controller" \
-            and default_out:
+    refused = (default_in or default_out) if what == "controller" else default_out
+    if refused:
         example = ("inputs=['q[0]', 'q[1]', 'dq[0]', 'dq[1]', 'qd[0]', 'qd[1]', "
                    "'dqd[0]', 'dqd[1]', 'ddqd[0]', 'ddqd[1]'], outputs=['u[0]', 'u[1]']"
                    if what == "controller" else "inputs=['q[0]'], outputs=['q[0]']")

@@ -134,12 +134,14 @@ def test_config_for_every_kind_loads_back_unchanged(tmp_path, kind):
     text = default_config_text(kind)
     config = load_config(write(tmp_path, text))
     assert config.resolved == parse_config({"controller": {"kind": kind}}).resolved
-    # Every key that K does not use is there, commented out.
+    # Every key that K does not use is there, commented out, and so is a key whose
+    # missing value follows a rule (design_rate): a copied config keeps the rule.
     for name in SPEC.table("controller").names:
         dotted = f"controller.{name}"
         line = next(ln for ln in text.splitlines() if ln.lstrip("# ").startswith(f"{name} ="))
         used = SPEC.applies(dotted, {"controller.kind": (kind,)})[0]
-        assert line.startswith("#") is (not used), (kind, name)
+        derived = bool(SPEC.table("controller").param(name).derived)
+        assert line.startswith("#") is (not used or derived), (kind, name)
 
 
 def test_a_key_the_kind_does_not_use_is_an_error_naming_every_such_key(tmp_path):

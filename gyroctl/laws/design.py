@@ -237,7 +237,8 @@ class ControllerDesign:
         return self.implementation.initial_state(self)
 
     def nominal(self, plant=None) -> DimensionlessParameters:
-        """The nominal model: :attr:`model`, else ``plant``, else the paper's gyroscope.
+        """The nominal model: :attr:`model`, else ``plant``, else the paper's gyroscope,
+        with the rate ``design_rate`` where it is given.
 
         Parameters
         ----------
@@ -249,8 +250,33 @@ class ControllerDesign:
         DimensionlessParameters
         """
         if self.model is not None:
-            return self.model
-        return PAPER_DIMENSIONLESS if plant is None else as_dimensionless(plant)
+            model = self.model
+        else:
+            model = PAPER_DIMENSIONLESS if plant is None else as_dimensionless(plant)
+        if "design_rate" in self.given() and model.omega_z != self.design_rate:
+            model = dataclasses.replace(model, omega_z=self.design_rate)
+        return model
+
+    def for_rate(self, rate) -> ControllerDesign:
+        """This design under a rate profile: the design-rate rule applied.
+
+        A kind that uses ``design_rate`` and was not given one assumes the true
+        constant rate (the model's ``omega_z``, the paper's assumption); under a
+        non-constant profile it assumes 0, since it cannot know the rate.
+
+        Parameters
+        ----------
+        rate : RateProfile or None
+            The true rate profile (``None``: constant).
+
+        Returns
+        -------
+        ControllerDesign
+        """
+        if rate is None or rate.is_constant or not self.uses("design_rate") \
+                or "design_rate" in self.given():
+            return self
+        return self.replace(design_rate=0.0)
 
     def pack(self, x0=(0.0, 0.0, 0.0, 0.0), reference=None, *, plant=None) -> np.ndarray:
         """The parameter vector ``p`` of the law (layout: the kind's

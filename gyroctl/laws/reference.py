@@ -1,8 +1,10 @@
-"""The reference trajectory of Sec. IV: ``qd_i = A_i sin(w_i t)``, with its derivatives.
+"""The reference trajectory of Sec. IV, ``qd_i = A_i sin(w_i t)`` with its derivatives,
+and the true rate profile ``omega_z(t)``.
 
 Written once, compiled by numba, and called by the fast engine, and through
-:func:`sinusoid_reference_grid` by :meth:`gyroctl.sources.Reference.evaluate` (hence by
-the reference source system and the metrics).
+:func:`sinusoid_reference_grid` and :func:`rate_profile_grid` by
+:meth:`gyroctl.sources.Reference.evaluate` and :meth:`gyroctl.sources.RateProfile.evaluate`
+(hence by the python-control engine, the source systems and the metrics).
 """
 
 from __future__ import annotations
@@ -13,7 +15,11 @@ import numpy as np
 
 from gyroctl._numba import helper
 
-__all__ = ["sinusoid_reference", "sinusoid_reference_grid"]
+__all__ = ["RATE_CODES", "rate_at", "rate_profile_grid", "sinusoid_reference",
+           "sinusoid_reference_grid"]
+
+RATE_CODES = {"constant": 0.0, "step": 1.0, "sinusoid": 2.0, "ramp": 3.0, "table": 4.0}
+"""The code of each rate profile kind in the engine's rate vector."""
 
 
 @helper
@@ -58,3 +64,68 @@ def sinusoid_reference_grid(times, spec, out):
         sinusoid_reference(times[k], spec, r)
         for i in range(6):
             out[i, k] = r[i]
+
+
+@helper
+def rate_at(t, spec):
+    """The true rate ``omega_z(t)`` of a rate profile.
+
+    Parameters
+    ----------
+    t : float
+        Dimensionless time [-].
+    spec : numpy.ndarray
+        The rate vector of :meth:`gyroctl.sources.RateProfile.as_array`: ``[code, base,
+        amplitude, frequency, phase, start, slope, n, t_0 .. t_{n-1}, w_0 .. w_{n-1}]``
+        (codes in :data:`RATE_CODES`; ``n = 0`` but for a table).
+
+    Returns
+    -------
+    float
+        ``omega_z(t)`` [-].
+    """
+    code = spec[0]
+    base = spec[1]
+    if code == 0.0:
+        return base
+    if code == 1.0:
+        return base + spec[2] if t >= spec[5] else base
+    if code == 2.0:
+        return base + spec[2] * math.sin(spec[3] * t + spec[4])
+    if code == 3.0:
+        return base + spec[6] * (t - spec[5]) if t > spec[5] else base
+    # A table: linear interpolation, held beyond its ends.
+    n = int(spec[7])
+    times = spec[8:8 + n]
+    values = spec[8 + n:8 + 2 * n]
+    if t <= times[0]:
+        return values[0]
+    if t >= times[n - 1]:
+        return values[n - 1]
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:  # times[lo] <= t < times[hi]
+        mid = (lo + hi) // 2
+        if times[mid] <= t:
+            lo = mid
+        else:
+            hi = mid
+    w = (t - times[lo]) / (times[hi] - times[lo])
+    return values[lo] + w * (values[hi] - values[lo])
+
+
+@helper
+def rate_profile_grid(times, spec, out):
+    """Evaluate :func:`rate_at` at many times.
+
+    Parameters
+    ----------
+    times : numpy.ndarray
+        Dimensionless times [-], 1-D.
+    spec : numpy.ndarray
+        The rate vector (see :func:`rate_at`).
+    out : numpy.ndarray
+        Output, ``(len(times),)`` [-].
+    """
+    for k in range(times.size):
+        out[k] = rate_at(times[k], spec)

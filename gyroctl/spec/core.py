@@ -148,6 +148,11 @@ class Param:
         Number of entries of a ``"vector"``; 2 reads as "one per axis".
     symbol : str, optional
         The paper's symbol in LaTeX, for the nomenclature page.
+    derived : str, optional
+        When set, a missing key is not ``default`` but follows this rule (a phrase,
+        "the true constant rate ..."), applied where the rule's inputs are known;
+        ``default`` is the value of the rule on the defaults. ``gyroctl config`` prints
+        the key commented out, so that a copied config keeps the rule.
     """
 
     name: str
@@ -159,6 +164,7 @@ class Param:
     choices: tuple[str, ...] | Callable[[], tuple[str, ...]] | None = None
     length: int | None = None
     symbol: str = ""
+    derived: str = ""
 
     def __post_init__(self):
         if self.type not in TYPES:

@@ -32,7 +32,8 @@ from gyroctl.spec.core import (
     positive,
 )
 
-__all__ = ["CONTROLLER_KINDS", "DISTURBANCE_KINDS", "MAP_GAINS", "PAPER_KINDS", "SPEC"]
+__all__ = ["CONTROLLER_KINDS", "DISTURBANCE_KINDS", "MAP_GAINS", "PAPER_KINDS", "RATE_KINDS",
+           "SPEC"]
 
 _PHYSICAL = {
     "mass": ("proof mass m", "kg", "m"),
@@ -69,6 +70,10 @@ def _controller_kinds() -> tuple[str, ...]:
 
 def _disturbance_kinds() -> tuple[str, ...]:
     return SPEC.selectors["disturbance.kind"].names
+
+
+def _rate_kinds() -> tuple[str, ...]:
+    return SPEC.selectors["rate.kind"].names
 
 
 TABLES = (
@@ -151,15 +156,33 @@ TABLES = (
                   "first-order derivative filter (1/25 of the closed loop's 1/a)",
                   "time units", check=positive),
             # smc: Slotine and Li, s = e' + slope e, u_sw = eta sat(s / boundary_layer).
-            Param("slope", 20.0, "float", "SMC surface slope: e decays as exp(-slope t) on "
-                  "s = e' + slope e = 0", "1/time unit", check=positive),
-            Param("eta", 45.0, "float", "SMC switching gain: 1.5 times the 3-sigma bound "
-                  "(30) of the paper's disturbance", "force units", check=non_negative),
+            Param("slope", 20.0, "float", "SMC and adaptive SMC surface slope: e decays as "
+                  "exp(-slope t) on s = e' + slope e = 0", "1/time unit", check=positive),
+            Param("eta", 45.0, "float", "SMC and adaptive SMC switching gain: 1.5 times the "
+                  "3-sigma bound (30) of the paper's disturbance", "force units",
+                  check=non_negative),
+            # adaptive_smc: composite least-squares estimate of [D, K, omega_z].
+            Param("estimator_filter", 10.0, "float", "adaptive SMC: bandwidth a of the "
+                  "filter a / (s + a) of its prediction error", "rad per time unit",
+                  check=positive, symbol="a"),
+            Param("covariance0", 100.0, "float", "adaptive SMC: initial least-squares gain "
+                  "P(0) = covariance0 I", "-", check=positive, symbol="P(0)"),
+            Param("forgetting", 0.5, "float", "adaptive SMC: forgetting rate beta0 of the "
+                  "least-squares gain (0: none; larger follows a varying rate faster and "
+                  "averages noise less)", "1/time unit", check=non_negative,
+                  symbol=r"\beta_0"),
+            Param("covariance_bound", 1000.0, "float", "adaptive SMC: bound k0 of ||P||_F "
+                  "(forgetting stops there)", "-", check=positive, symbol="k_0"),
             # lqr: LQ servo on [int(e), e, e'] of the nominal model.
             Param("q_weights", (1e8, 1e6, 1e2), "vector", "LQR state weights on int(e), e "
                   "and e' (each axis)", "-", check=non_negative, length=3),
             Param("r_weight", 1.0, "float", "LQR control weight (each axis)", "-",
                   check=positive),
+            Param("design_rate", PAPER_DIMENSIONLESS.omega_z, "float", "the rate omega_z "
+                  "of the controller's nominal model (what the controller assumes; the "
+                  "true rate is [gyroscope] omega_z and [rate])", "-",
+                  derived="the true constant rate; 0 under a non-constant [rate] "
+                  "profile and in gyroctl rate", symbol=r"\hat\Omega_z"),
         ),
     ),
     Table(
@@ -194,6 +217,40 @@ TABLES = (
             Param("seed", 0, "int", "gaussian: seed (run i of a batch draws from "
                   "SeedSequence(seed).spawn(N)[i])", "", check=non_negative),
         ),
+    ),
+    Table(
+        "rate",
+        "The true angular rate omega_z(t) fed to the plant. constant is [gyroscope] "
+        "omega_z (its dimensionless value Omega0); step, sinusoid and ramp add to it; table "
+        "reads omega_z(t) itself from a CSV file. A key the kind does not use is an error.",
+        (
+            Param("kind", "constant", "str", "rate profile", "", choices=_rate_kinds),
+            Param("amplitude", 0.05, "float", "step: the rate's jump at start; sinusoid: "
+                  "the amplitude of amplitude sin(frequency t + phase)"),
+            Param("frequency", 0.05, "float", "sinusoid: angular frequency",
+                  "rad per time unit", check=positive),
+            Param("phase", 0.0, "float", "sinusoid: phase", "rad"),
+            Param("start", 25.0, "float", "step: time of the jump; ramp: start of the ramp",
+                  "time units", check=non_negative),
+            Param("slope", 1e-3, "float", "ramp: d omega_z / dt after start",
+                  "1/time unit"),
+            Param("file", "", "str", "table: CSV file of rows t, omega_z (a header row is "
+                  "allowed; relative to the config file), interpolated linearly, held "
+                  "beyond its ends", ""),
+        ),
+    ),
+    Table(
+        "readout",
+        "The rate readout omega_z_readout, for every controller: a least-squares fit, "
+        "over a sliding window, of the rate-free nominal terms qd'' + D_n q' + K_n q - u "
+        "to the Coriolis regressor 2 [q1', -q0']. Its presence switches it on (gyroctl "
+        "rate and compare switch it on themselves).",
+        (
+            Param("window", 10.0, "float", "length of the sliding window (10 time units "
+                  "span about 1.7 beats of the reference's two frequencies)", "time units",
+                  check=positive, symbol="T_w"),
+        ),
+        switch=True,
     ),
     Table(
         "simulation",
@@ -311,8 +368,8 @@ TABLES = (
     ),
 )
 
-_SURFACE = ("controller.c1", "controller.lambda1", "controller.lambda2", "controller.k",
-            "controller.delta")
+_SURFACE = ("controller.design_rate", "controller.c1", "controller.lambda1",
+            "controller.lambda2", "controller.k", "controller.delta")
 _FIXED_SWITCHING = ("controller.rho", "controller.boundary_layer", "analysis.boundary_layer")
 _RBF = ("controller.F", "controller.rbf_input", "controller.rbf_grid", "controller.rbf_width",
         "controller.rbf_scale", "controller.rbf_linear", "lmi.approximation_bound")
@@ -332,13 +389,22 @@ CONTROLLER_KINDS = (
     Variant("pid", "PID", "baseline: computed-torque PID per axis (nominal model and "
             "reference acceleration fed forward), filtered derivative",
             ("controller.kp", "controller.ki", "controller.kd",
-             "controller.derivative_filter"), runtime="gyroctl.laws.pid:KIND"),
+             "controller.derivative_filter", "controller.design_rate"),
+            runtime="gyroctl.laws.pid:KIND"),
     Variant("smc", "SMC", "baseline: conventional sliding mode (Slotine and Li), "
             "equivalent control from the nominal model",
             ("controller.slope", "controller.eta", "controller.boundary_layer",
-             "analysis.boundary_layer"), runtime="gyroctl.laws.smc:KIND"),
+             "analysis.boundary_layer", "controller.design_rate"), runtime="gyroctl.laws.smc:KIND"),
+    Variant("adaptive_smc", "adaptive SMC", "sliding mode with a composite least-squares "
+            "estimate of the damping, the stiffness and the rate omega_z (output "
+            "omega_z_hat); uses no rate from its model",
+            ("controller.slope", "controller.eta", "controller.boundary_layer",
+             "controller.estimator_filter", "controller.covariance0",
+             "controller.forgetting", "controller.covariance_bound",
+             "analysis.boundary_layer"), runtime="gyroctl.laws.adaptive_smc:KIND"),
     Variant("lqr", "LQR", "baseline: LQ servo with integral action on the nominal model, "
-            "reference feedforward", ("controller.q_weights", "controller.r_weight"),
+            "reference feedforward", ("controller.q_weights", "controller.r_weight",
+                                        "controller.design_rate"),
             runtime="gyroctl.laws.lqr:KIND"),
 )
 """The built-in controller kinds and the keys each one uses."""
@@ -357,11 +423,25 @@ DISTURBANCE_KINDS = (
 )
 """The disturbance kinds and the keys each one uses."""
 
+RATE_KINDS = (
+    Variant("constant", "constant", "omega_z(t) = Omega0, the [gyroscope] rate"),
+    Variant("step", "step", "Omega0, then Omega0 + amplitude from t = start",
+            ("rate.amplitude", "rate.start")),
+    Variant("sinusoid", "sinusoid", "Omega0 + amplitude sin(frequency t + phase)",
+            ("rate.amplitude", "rate.frequency", "rate.phase")),
+    Variant("ramp", "ramp", "Omega0 + slope (t - start) from t = start",
+            ("rate.slope", "rate.start")),
+    Variant("table", "table", "omega_z(t) from a CSV table (t, omega_z), interpolated "
+            "linearly", ("rate.file",)),
+)
+"""The rate profiles and the keys each one uses."""
+
 SPEC = Spec(
     TABLES,
     (
         Selector("controller.kind", {v.name: v for v in CONTROLLER_KINDS}),
         Selector("disturbance.kind", {v.name: v for v in DISTURBANCE_KINDS}),
+        Selector("rate.kind", {v.name: v for v in RATE_KINDS}),
     ),
 )
 """The one spec of gyroctl: every table, every key, every selector."""

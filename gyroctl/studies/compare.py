@@ -193,7 +193,8 @@ def compare(config: Config | None = None, kinds=None, *, controllers=(), runs: i
         # The controllers keep the nominal model whatever plant a run closes them around.
         design = scenario.design.for_kind(kind).replace(model=plant)
         batch = simulate_batch(design, n, plants=plants, reference=scenario.reference,
-                               disturbance=scenario.disturbance, settings=scenario.settings)
+                               disturbance=scenario.disturbance, settings=scenario.settings,
+                               rate=scenario.rate)
         examples[kind] = scenario.simulate(design)
         verdict_ = (verdict(evaluate_checks(design, context, values=False))
                     if checks else None)
@@ -204,7 +205,8 @@ def compare(config: Config | None = None, kinds=None, *, controllers=(), runs: i
         # A python-control system's runs go to forked processes, a compiled
         # Controller's to the fast engine's threads (simulate_batch).
         batch = simulate_batch(user, n, plants=plants, reference=scenario.reference,
-                               disturbance=scenario.disturbance, settings=scenario.settings)
+                               disturbance=scenario.disturbance, settings=scenario.settings,
+                               rate=scenario.rate)
         metrics, diverged = batch.metrics, batch.diverged
         resp0 = scenario.simulate(user)
         name = getattr(user, "name", "user")
