@@ -15,15 +15,15 @@ sliding mode
 
 so that ``s' = Y theta_tilde - eta sat(s / phi) + d`` with ``theta_tilde = theta_hat -
 theta``. The estimate adapts from two errors (composite adaptation, Slotine and Li,
-*Applied Nonlinear Control*, 1991, Sec. 8.8): the surface ``s`` and the prediction
+*Applied Nonlinear Control*, 1991, Ch. 8): the surface ``s`` and the prediction
 error ``eps`` of the plant's equation filtered by ``H = a / (p + a)``. With ``u_f = H
 u``, ``q_f = H q`` and ``v_f = H q'``, ``H q'' = a (q' - v_f)`` exactly, so
 
     u_f - a (q' - v_f) = W theta + H d,   W = Y(q_f, v_f),
     eps = W theta_hat - (u_f - a (q' - v_f))   (= W theta_tilde when d = 0),
 
-and the least-squares gain ``P`` with bounded-gain forgetting (Slotine and Li, Sec.
-8.7.6) is
+and the least-squares gain ``P`` with bounded-gain forgetting (Slotine and Li, Ch. 8)
+is
 
     theta_hat' = -P (Y^T s + W^T eps),
     P' = beta P - P W^T W P,   beta = beta0 max(0, 1 - ||P||_F / k0).

@@ -368,8 +368,8 @@ TABLES = (
     ),
 )
 
-_SURFACE = ("controller.design_rate", "controller.c1", "controller.lambda1",
-            "controller.lambda2", "controller.k", "controller.delta")
+_SURFACE = ("controller.c1", "controller.lambda1", "controller.lambda2", "controller.k",
+            "controller.delta")
 _FIXED_SWITCHING = ("controller.rho", "controller.boundary_layer", "analysis.boundary_layer")
 _RBF = ("controller.F", "controller.rbf_input", "controller.rbf_grid", "controller.rbf_width",
         "controller.rbf_scale", "controller.rbf_linear", "lmi.approximation_bound")
@@ -379,7 +379,8 @@ _FUZZY = ("controller.gamma", "controller.fuzzy_centres", "controller.fuzzy_widt
 CONTROLLER_KINDS = (
     Variant("bpidgsmc", "BPIDGSMC", "backstepping PID global sliding mode control with "
             "the nominal model for Gamma(X) and fixed switching (Sec. III-A)",
-            _SURFACE + _FIXED_SWITCHING, runtime="gyroctl.laws.bpidgsmc:KIND"),
+            _SURFACE + _FIXED_SWITCHING + ("controller.design_rate",),
+            runtime="gyroctl.laws.bpidgsmc:KIND"),
     Variant("nbpidgsmc", "NBPIDGSMC", "with an RBF neural estimate of Gamma(X) and fixed "
             "switching (Sec. III-B)", _SURFACE + _FIXED_SWITCHING + _RBF,
             runtime="gyroctl.laws.nbpidgsmc:KIND"),
