@@ -256,8 +256,6 @@ def simulate_batch(
     n_steps = settings.n_steps
     n_samples = -(-n_steps // sps) + 1
     ref_vec = reference.as_array()
-    # Controller states at step floor(0.75 N) and at the end: all theta_drift needs.
-    state_decimate = max(int(np.floor(0.75 * n_steps)), 1)
     keep = np.arange(0, n_steps + 1, decimate)
     n_keep = keep.size
 
@@ -269,21 +267,26 @@ def simulate_batch(
     def one(i: int):
         c = controllers[i]
         plant = plant_list[i]
-        samples = disturbance.samples(n_samples, i)
         rate_vec = rate.as_array(plant.omega_z)
         if isinstance(c, SystemController):
+            samples = disturbance.samples(n_samples, i)
             raw = python_control_run(c, plant, x0_arr[i], reference, samples, sps, settings,
                                      rate=rate_vec)
         else:
             if isinstance(c, ControllerDesign):
                 c = c.controller(x0_arr[i], reference, plant=plant)
-            raw = run_loop(c, plant.as_array(), x0_arr[i], ref_vec, samples,
+            # Streamed metrics; kept points only for the trajectories asked for.
+            raw = run_loop(c, plant.as_array(), x0_arr[i], ref_vec, disturbance.stream(i),
                            steps_per_sample=sps, step=settings.step, n_steps=n_steps,
                            method=settings.method, bound=settings.state_bound,
-                           decimate=state_decimate, rate=rate_vec)
+                           decimate=0, rate=rate_vec,
+                           output_step=decimate if trajectories else n_steps,
+                           transient=settings.transient,
+                           surface_tolerance=surface_tolerance)
         kept = None
         if trajectories:
-            k = keep[keep < raw.t.size]
+            steps = np.rint(raw.t / settings.step).astype(np.int64)
+            k = np.flatnonzero(steps % decimate == 0)
             q = raw.plant_states[0:2, k]
             kept = (q, q - reference.evaluate(raw.t[k])[0:2], raw.control[:, k])
         return (run_metrics(raw, c, plant, reference, settings, surface_tolerance, rate_vec),

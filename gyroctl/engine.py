@@ -25,49 +25,147 @@ from dataclasses import dataclass
 import numpy as np
 from numba import types
 
-from gyroctl._numba import LAW_TYPE, kernel
+from gyroctl._numba import LAW_TYPE, helper, kernel
 from gyroctl.laws.design import Controller
 from gyroctl.laws.reference import rate_at, sinusoid_reference
 from gyroctl.plant import gyroscope_acceleration
+from gyroctl.sources import SampleStream
 
-__all__ = ["METHODS", "EngineRun", "run_loop"]
+__all__ = ["METHODS", "N_STREAM", "STREAM_FIELDS", "EngineRun", "run_loop"]
 
 METHODS = {"rk4": 0, "euler": 1}
 """Fixed-step methods of the engine and their codes."""
 
 _A1 = types.float64[::1]
 _A2 = types.float64[:, ::1]
+_I1 = types.int64[::1]
 _KERNEL_SIGNATURE = types.void(
-    LAW_TYPE, _A1, _A1, _A1, _A1, _A1, _A1, _A2, types.int64, types.float64, types.int64,
-    types.int64, types.float64, _A2, _A2, _A2, _A2, _A2, types.int64, types.int64[::1],
+    LAW_TYPE, _A1, _A1, _A1, _A1, _A1, _A1, _A2, types.int64, types.int64, types.int64,
+    types.float64, types.int64, types.int64, types.float64, types.int64, types.int64,
+    types.int64, types.float64, _I1, _I1, types.float64, types.int64, _A1, _A2,
+    _A2, _A2, _A2, _A1, _A1, _A2, _A1, _A1, _A1, _I1,
 )
+
+# The streamed metrics' accumulators (see STREAM_FIELDS): offsets into `acc`.
+STREAM_FIELDS = (
+    ("points", 1), ("finite", 1), ("u2", 2), ("u_peak", 2), ("iae", 2), ("prev_abs_e", 2),
+    ("steady", 1), ("e2", 2), ("e_peak", 2), ("u2_steady", 2), ("u_peak_steady", 2),
+    ("u_variation", 2), ("prev_u", 2), ("t_first", 1), ("t_last", 1), ("gamma_error2", 2),
+    ("s_peak", 2), ("s_seen", 2), ("s_last_outside", 2), ("quarter_seen", 1),
+)
+"""The streamed accumulators of a run: name and width, in the order of the vector."""
+_OFF = {}
+_at = 0
+for _name, _width in STREAM_FIELDS:
+    _OFF[_name] = _at
+    _at += _width
+N_STREAM = _at
+"""Length of the accumulator vector."""
+_SEGMENT = 1 << 16
+"""Steps per kernel call (rounded to whole disturbance samples)."""
+_PTS, _FIN, _U2, _UPK, _IAE, _PAE = (_OFF[n] for n in ("points", "finite", "u2", "u_peak",
+                                                        "iae", "prev_abs_e"))
+_NST, _E2, _EPK, _U2S, _UPKS = (_OFF[n] for n in ("steady", "e2", "e_peak", "u2_steady",
+                                                  "u_peak_steady"))
+_TV, _PU, _T0, _T1, _DG2 = (_OFF[n] for n in ("u_variation", "prev_u", "t_first", "t_last",
+                                              "gamma_error2"))
+_SPK, _SSEEN, _SOUT, _QSEEN = (_OFF[n] for n in ("s_peak", "s_seen", "s_last_outside",
+                                                 "quarter_seen"))
+
+
+@helper
+def _accumulate(acc, k, t, h, x, r, u, out, plant, rate, transient, sidx, gidx, tol):
+    """Add point k (time t, state x, reference r, control u, outputs out) to the
+    streamed metrics (the definitions of :func:`gyroctl.metrics.compute_metrics`)."""
+    acc[_PTS] += 1.0
+    e0 = x[0] - r[0]
+    e1 = x[1] - r[1]
+    fin = (math.isfinite(u[0]) and math.isfinite(u[1]) and math.isfinite(e0)
+           and math.isfinite(e1))
+    for i in range(2):
+        e = e0 if i == 0 else e1
+        a = abs(e) if fin else 0.0
+        if k > 0:
+            acc[_IAE + i] += 0.5 * h * (acc[_PAE + i] + a)
+        acc[_PAE + i] = a
+    if fin:
+        acc[_FIN] += 1.0
+        for i in range(2):
+            acc[_U2 + i] += u[i] * u[i]
+            acc[_UPK + i] = max(acc[_UPK + i], abs(u[i]))
+        if t >= transient:
+            if acc[_NST] == 0.0:
+                acc[_T0] = t
+            else:
+                for i in range(2):
+                    acc[_TV + i] += abs(u[i] - acc[_PU + i])
+            acc[_T1] = t
+            acc[_NST] += 1.0
+            g0 = 0.0
+            g1 = 0.0
+            if gidx[0] >= 0:
+                # Gamma(X) = -(D + 2 Omega(t)) q' - K q of the true plant.
+                g0, g1 = gyroscope_acceleration(
+                    x[0], x[1], x[2], x[3], 0.0, 0.0, plant[0], plant[1], plant[2],
+                    plant[3], plant[4], plant[5], rate_at(t, rate))
+            for i in range(2):
+                e = e0 if i == 0 else e1
+                acc[_PU + i] = u[i]
+                acc[_E2 + i] += e * e
+                acc[_EPK + i] = max(acc[_EPK + i], abs(e))
+                acc[_U2S + i] += u[i] * u[i]
+                acc[_UPKS + i] = max(acc[_UPKS + i], abs(u[i]))
+                if gidx[i] >= 0:
+                    dg = (g0 if i == 0 else g1) - out[gidx[i]]
+                    acc[_DG2 + i] += dg * dg
+    for i in range(2):
+        if sidx[i] >= 0:
+            sv = out[sidx[i]]
+            if math.isfinite(sv):
+                acc[_SSEEN + i] = 1.0
+                acc[_SPK + i] = max(acc[_SPK + i], abs(sv))
+            if not (abs(sv) <= tol):  # also NaN
+                acc[_SOUT + i] = k
 
 
 @kernel(_KERNEL_SIGNATURE)
-def _run_kernel(law, plant, rate, x0, xc0, p, ref, dist, steps_per_sample, h, n_steps, method,
-                bound, ylog, ulog, uefflog, olog, xclog, decimate, status):
-    nc = xc0.size
+def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_stop, h,
+                n_steps, method, bound, out_step, state_step, quarter, transient, sidx, gidx,
+                tol, readout_width, nominal, ring, ylog, ulog, olog, rolog, tlog, xclog, xq,
+                acc, fstate, status):
+    # One segment of a run, steps k_start .. k_stop - 1; x, xc, acc, ring, fstate and
+    # status carry the run from segment to segment. dist holds the samples from
+    # first_sample on. status: done, bad, kept rows, state rows, readout fill, slot,
+    # steps per sample.
+    nc = xc.size
     nout = olog.shape[1]
-    x = x0.copy()
-    xc = xc0.copy()
+    steps_per_sample = status[6]
+    xprev = np.empty(4)
     xt = np.empty(4)
     xct = np.empty(nc)
     r = np.empty(6)
     kx = np.zeros((4, 4))
     kc = np.zeros((4, nc))
     u = np.empty(2)
+    uapp = np.empty(2)
     out = np.zeros(nout)
     n_stages = 4 if method == 0 else 1
-    ylog[0, :] = x
-    xclog[0, :] = xc
-    row = 1
+    num = fstate[0]
+    den = fstate[1]
+    readout = fstate[2]
+    row = status[2]
+    srow = status[3]
+    filled = status[4]
+    slot = status[5]
     done = n_steps
     bad = -1
-    for k in range(n_steps):
+    for k in range(k_start, k_stop):
         t = k * h
-        sample = k // steps_per_sample
+        sample = k // steps_per_sample - first_sample
         d0 = dist[sample, 0]
         d1 = dist[sample, 1]
+        for i in range(4):
+            xprev[i] = x[i]
         for s in range(n_stages):
             a = 0.0 if s == 0 else (h if s == 3 else 0.5 * h)
             if s == 0:
@@ -82,19 +180,34 @@ def _run_kernel(law, plant, rate, x0, xc0, p, ref, dist, steps_per_sample, h, n_
                     xct[i] = xc[i] + a * kc[s - 1, i]
             sinusoid_reference(t + a, ref, r)
             law(t + a, xct, xt, r, p, kc[s], u, out)
-            if s == 0:
-                ulog[k, 0] = u[0]
-                ulog[k, 1] = u[1]
-                for i in range(nout):
-                    olog[k, i] = out[i]
             # The control the step applies: the method's weighted mean of its stages.
             wu = 1.0 if n_stages == 1 else (1.0 / 6.0 if s == 0 or s == 3 else 1.0 / 3.0)
             if s == 0:
-                uefflog[k, 0] = wu * u[0]
-                uefflog[k, 1] = wu * u[1]
+                _accumulate(acc, k, t, h, x, r, u, out, plant, rate, transient, sidx,
+                            gidx, tol)
+                if k == quarter:
+                    acc[_QSEEN] = 1.0
+                    for i in range(nc):
+                        xq[i] = xc[i]
+                if k % out_step == 0:
+                    tlog[row] = t
+                    for i in range(4):
+                        ylog[row, i] = x[i]
+                    ulog[row, 0] = u[0]
+                    ulog[row, 1] = u[1]
+                    for i in range(nout):
+                        olog[row, i] = out[i]
+                    rolog[row] = readout
+                    row += 1
+                if state_step > 0 and k % state_step == 0:
+                    for i in range(nc):
+                        xclog[srow, i] = xc[i]
+                    srow += 1
+                uapp[0] = wu * u[0]
+                uapp[1] = wu * u[1]
             else:
-                uefflog[k, 0] += wu * u[0]
-                uefflog[k, 1] += wu * u[1]
+                uapp[0] += wu * u[0]
+                uapp[1] += wu * u[1]
             acc0, acc1 = gyroscope_acceleration(
                 xt[0], xt[1], xt[2], xt[3], u[0] + d0, u[1] + d1,
                 plant[0], plant[1], plant[2], plant[3], plant[4], plant[5],
@@ -115,7 +228,40 @@ def _run_kernel(law, plant, rate, x0, xc0, p, ref, dist, steps_per_sample, h, n_
                 x[i] += h * kx[0, i]
             for i in range(nc):
                 xc[i] += h * kc[0, i]
-        ylog[k + 1, :] = x
+        if readout_width > 0:
+            # The step's averaged Eq. (4) (gyroctl.readout): y = omega_z phi + d.
+            qm0 = 0.5 * (x[0] + xprev[0])
+            qm1 = 0.5 * (x[1] + xprev[1])
+            vm0 = 0.5 * (x[2] + xprev[2])
+            vm1 = 0.5 * (x[3] + xprev[3])
+            # nominal: [omega_x^2, omega_y^2, omega_xy, d_xx, d_yy, d_xy, omega_z].
+            y0 = ((x[2] - xprev[2]) / h + nominal[3] * vm0 + nominal[5] * vm1
+                  + nominal[0] * qm0 + nominal[2] * qm1 - uapp[0])
+            y1 = ((x[3] - xprev[3]) / h + nominal[5] * vm0 + nominal[4] * vm1
+                  + nominal[2] * qm0 + nominal[1] * qm1 - uapp[1])
+            f0 = 2.0 * vm1
+            f1 = -2.0 * vm0
+            pv = f0 * y0 + f1 * y1
+            pp = f0 * f0 + f1 * f1
+            if filled == readout_width:
+                num -= ring[slot, 0]
+                den -= ring[slot, 1]
+            else:
+                filled += 1
+            ring[slot, 0] = pv
+            ring[slot, 1] = pp
+            num += pv
+            den += pp
+            slot += 1
+            if slot == readout_width:
+                slot = 0
+                # Recompute the window's sums once per window: no drift on long runs.
+                num = 0.0
+                den = 0.0
+                for i in range(filled):
+                    num += ring[i, 0]
+                    den += ring[i, 1]
+            readout = num / den if den > 0.0 else 0.0
         # The first offending state is reported: plant states before controller states.
         for i in range(4):
             if bad < 0 and not (abs(x[i]) <= bound):  # also catches NaN
@@ -123,32 +269,45 @@ def _run_kernel(law, plant, rate, x0, xc0, p, ref, dist, steps_per_sample, h, n_
         for i in range(nc):
             if bad < 0 and not math.isfinite(xc[i]):
                 bad = 4 + i
-        if bad >= 0 or (k + 1) % decimate == 0 or k + 1 == n_steps:
-            xclog[row, :] = xc
-            row += 1
         if bad >= 0:
             done = k + 1
             break
-    # Outputs at the last point, from the state reached.
+    fstate[0] = num
+    fstate[1] = den
+    fstate[2] = readout
+    status[1] = bad
+    status[4] = filled
+    status[5] = slot
+    if bad < 0 and k_stop < n_steps:
+        status[2] = row
+        status[3] = srow
+        return
+    # The last point, from the state reached (outputs NaN after a divergence).
     t = done * h
     sinusoid_reference(t, ref, r)
     if bad < 0:
         law(t, xc, x, r, p, kc[0], u, out)
-        ulog[done, 0] = u[0]
-        ulog[done, 1] = u[1]
-        for i in range(nout):
-            olog[done, i] = out[i]
     else:
-        ulog[done, 0] = np.nan
-        ulog[done, 1] = np.nan
+        u[0] = np.nan
+        u[1] = np.nan
         for i in range(nout):
-            olog[done, i] = np.nan
-    # No step follows the last point.
-    uefflog[done, 0] = np.nan
-    uefflog[done, 1] = np.nan
+            out[i] = np.nan
+    _accumulate(acc, done, t, h, x, r, u, out, plant, rate, transient, sidx, gidx, tol)
+    tlog[row] = t
+    for i in range(4):
+        ylog[row, i] = x[i]
+    ulog[row, 0] = u[0]
+    ulog[row, 1] = u[1]
+    for i in range(nout):
+        olog[row, i] = out[i]
+    rolog[row] = readout
+    row += 1
+    for i in range(nc):
+        xclog[srow, i] = xc[i]
+    srow += 1
     status[0] = done
-    status[1] = bad
     status[2] = row
+    status[3] = srow
 
 
 @dataclass(frozen=True)
@@ -183,6 +342,13 @@ class EngineRun:
         weighted mean of its stages' ``u`` (RK4: 1/6, 1/3, 1/3, 1/6); NaN at the last
         point. It differs from ``control`` (``u`` at ``t_k``) where the law switches
         within a step. ``None`` where not computed.
+    stream : dict, optional
+        The fast engine's streamed accumulators (:data:`STREAM_FIELDS`), taken on every
+        step whatever was kept; :func:`gyroctl.simulation.run_metrics` turns them into
+        the metrics. ``None`` from the python-control engine, whose metrics come from
+        its full arrays.
+    readout : numpy.ndarray, optional
+        The streamed rate readout at the kept points, when asked for.
     """
 
     t: np.ndarray
@@ -196,6 +362,8 @@ class EngineRun:
     divergence: str | None
     signals: dict | None = None
     applied_control: np.ndarray | None = None
+    stream: dict | None = None
+    readout: np.ndarray | None = None
 
 
 def run_loop(
@@ -214,8 +382,17 @@ def run_loop(
     initial_controller_state: np.ndarray | None = None,
     parameters: np.ndarray | None = None,
     rate: np.ndarray | None = None,
+    output_step: int = 1,
+    transient: float = 1.0,
+    surface_tolerance: float = 1.0,
+    readout_window: int = 0,
+    readout_model: np.ndarray | None = None,
 ) -> EngineRun:
     """Run one closed loop on the compiled engine.
+
+    Everything but the kept points is streamed: the metrics' sums and peaks are taken
+    on every step (:attr:`EngineRun.stream`), so the memory depends on the number of
+    kept points, not on the length of the run.
 
     Parameters
     ----------
@@ -228,9 +405,11 @@ def run_loop(
         Initial plant state ``[q0, q1, dq0, dq1]`` [-].
     reference : numpy.ndarray
         ``[A_x, A_y, w_x, w_y]`` of the sinusoidal reference.
-    disturbance : numpy.ndarray
-        ``(n_samples, 2)`` disturbance samples [-], each held ``steps_per_sample`` steps;
-        ``n_samples >= ceil(n_steps / steps_per_sample)``.
+    disturbance : numpy.ndarray or gyroctl.sources.SampleStream
+        The disturbance samples [-], each held ``steps_per_sample`` steps: an
+        ``(n_samples, 2)`` array with ``n_samples >= n_steps // steps_per_sample + 1``,
+        or a stream (:meth:`gyroctl.sources.Disturbance.stream`) drawn a segment at a
+        time.
     steps_per_sample : int
         Steps per disturbance sample.
     step : float
@@ -242,13 +421,27 @@ def run_loop(
     bound : float
         The run stops when ``|q_i|`` or ``|dq_i|`` exceeds this [-].
     decimate : int
-        Record the controller states every this many steps.
+        Record the controller states every this many steps (0: the final state only);
+        the final state is always recorded.
     initial_controller_state, parameters : numpy.ndarray, optional
         Override the controller's initial state and parameter vector (of the same
         lengths).
     rate : numpy.ndarray, optional
         The rate vector of :meth:`gyroctl.sources.RateProfile.as_array`; default the
         plant's constant ``omega_z`` (``plant[6]``).
+    output_step : int
+        Keep the plant state, the control and the law's outputs every this many steps
+        (and at the last point).
+    transient : float
+        Start of the steady-state window of the streamed metrics [-].
+    surface_tolerance : float
+        Band of the streamed reaching time [surface units].
+    readout_window : int
+        Steps in the window of the rate readout (:mod:`gyroctl.readout`), streamed;
+        0 for none.
+    readout_model : numpy.ndarray, optional
+        The readout's nominal model (seven entries, ``DIMENSIONLESS_FIELDS`` order; the
+        rate is not used); default ``plant``.
 
     Returns
     -------
@@ -263,51 +456,91 @@ def run_loop(
     xc0 = (controller.initial_state if initial_controller_state is None
            else controller.check(initial_controller_state, "initial_controller_state"))
     p = controller.parameters if parameters is None else controller.check(parameters, "parameters")
-    dist = np.ascontiguousarray(disturbance, dtype=float)
-    needed = -(-n_steps // steps_per_sample)
-    if dist.shape[0] < needed or dist.shape[1:] != (2,):
-        raise ValueError(f"disturbance has shape {dist.shape}; needs ({needed}, 2)")
+    stream = (disturbance if isinstance(disturbance, SampleStream)
+              else SampleStream(np.asarray(disturbance, dtype=float)))
+    output_step, decimate = int(output_step), int(decimate)
     nc = xc0.size
-    nout = controller.n_outputs
-    ylog = np.empty((n_steps + 1, 4))
-    ulog = np.empty((n_steps + 1, 2))
-    uefflog = np.empty((n_steps + 1, 2))
-    olog = np.empty((n_steps + 1, nout))
-    n_rows = n_steps // decimate + 2
-    xclog = np.empty((n_rows, nc))
-    status = np.zeros(3, dtype=np.int64)
+    names = list(controller.output_names)
+
+    def index(prefix):
+        wanted = (f"{prefix}[0]", f"{prefix}[1]")
+        return np.array([names.index(w) if w in names else -1 for w in wanted],
+                        dtype=np.int64)
+
+    n_keep = n_steps // output_step + 2
+    ylog = np.empty((n_keep, 4))
+    ulog = np.empty((n_keep, 2))
+    olog = np.empty((n_keep, len(names)))
+    rolog = np.zeros(n_keep)
+    tlog = np.empty(n_keep)
+    xclog = np.empty(((n_steps // decimate if decimate > 0 else 0) + 2, nc))
+    xq = np.zeros(nc)
+    acc = np.zeros(N_STREAM)
+    acc[_SOUT:_SOUT + 2] = -1.0  # no point outside the band yet
+    fstate = np.zeros(3)
+    status = np.zeros(7, dtype=np.int64)
+    status[6] = sps = int(steps_per_sample)
     plant = np.ascontiguousarray(plant, dtype=float)
     if rate is None:
         rate = np.zeros(8)
         rate[1] = plant[6]  # code 0: constant
-    _run_kernel(
-        controller.law, plant, np.ascontiguousarray(rate, dtype=float),
-        np.ascontiguousarray(x0, dtype=float), xc0, p,
-        np.ascontiguousarray(reference, dtype=float), dist, int(steps_per_sample),
-        float(step), int(n_steps), METHODS[method], float(bound), ylog, ulog, uefflog, olog, xclog,
-        int(decimate), status,
-    )
-    done, bad, rows = (int(v) for v in status)
-    k = np.arange(done + 1)
-    t = k * step
-    ctimes = np.minimum(np.arange(rows) * decimate, done) * step
+    rate = np.ascontiguousarray(rate, dtype=float)
+    model = plant if readout_model is None else np.ascontiguousarray(readout_model, float)
+    ring = np.zeros((max(int(readout_window), 1), 2))
+    quarter = int(np.floor(0.75 * n_steps))
+    x = np.array(x0, dtype=float)
+    xc = xc0.copy()
+    ref = np.ascontiguousarray(reference, dtype=float)
+    # Segments of whole samples: the disturbance is drawn one segment at a time, so
+    # that the memory does not grow with the run (only the kept points do).
+    segment = max(_SEGMENT // sps, 1) * sps
+    kept_samples = []
+    for k0 in range(0, n_steps, segment):
+        k1 = min(k0 + segment, n_steps)
+        first = k0 // sps
+        # One sample more than the steps need: the disturbance at the next point.
+        chunk = stream.get(first, (k1 - 1) // sps + 2)
+        row0 = int(status[2])
+        _run_kernel(
+            controller.law, plant, rate, x, xc, p, ref, chunk, first, k0, k1,
+            float(step), int(n_steps), METHODS[method], float(bound), output_step,
+            decimate, quarter, float(transient), index("s"), index("gamma_hat"),
+            float(surface_tolerance), int(readout_window), model, ring, ylog, ulog, olog,
+            rolog, tlog, xclog, xq, acc, fstate, status,
+        )
+        rows_k = np.rint(tlog[row0:int(status[2])] / step).astype(np.int64)
+        kept_samples.append(chunk[np.minimum(rows_k // sps - first, chunk.shape[0] - 1)])
+        if status[1] >= 0:
+            break
+    done, bad, rows, srows = (int(v) for v in status[:4])
+    t = tlog[:rows].copy()
+    if decimate > 0:
+        ctimes = np.minimum(np.arange(srows) * decimate, done) * step
+    else:
+        ctimes = np.array([done * step])
     divergence = None
     if bad >= 0:
-        names = ("q[0]", "q[1]", "dq[0]", "dq[1]", *controller.state_names)
-        value = ylog[done, bad] if bad < 4 else xclog[rows - 1, bad - 4]
+        state_names = ("q[0]", "q[1]", "dq[0]", "dq[1]", *controller.state_names)
+        value = ylog[rows - 1, bad] if bad < 4 else xclog[srows - 1, bad - 4]
         limit = f"the bound |x| <= {bound:g}" if bad < 4 else "finite values"
-        divergence = (f"diverged at t = {done * step:.6g}: {names[bad]} = {value:.6g} "
-                      f"left {limit}")
-    dist_t = dist[np.minimum(k // steps_per_sample, dist.shape[0] - 1)].T
+        divergence = (f"diverged at t = {done * step:.6g}: {state_names[bad]} = "
+                      f"{value:.6g} left {limit}")
+    dist_t = np.vstack(kept_samples).T
+    streamed = {name: acc[_OFF[name]:_OFF[name] + width].copy()
+              for name, width in STREAM_FIELDS}
+    streamed["quarter_state"] = xq
+    streamed["step"] = float(step)
+    streamed["final_time"] = done * step
     return EngineRun(
         t=t,
-        plant_states=ylog[: done + 1].T.copy(),
-        control=ulog[: done + 1].T.copy(),
-        outputs=olog[: done + 1].T.copy(),
+        plant_states=ylog[:rows].T.copy(),
+        control=ulog[:rows].T.copy(),
+        outputs=olog[:rows].T.copy(),
         controller_times=ctimes,
-        controller_states=xclog[:rows].T.copy(),
+        controller_states=xclog[:srows].T.copy(),
         disturbance=np.ascontiguousarray(dist_t),
         diverged=bad >= 0,
         divergence=divergence,
-        applied_control=uefflog[: done + 1].T.copy(),
+        stream=streamed,
+        readout=rolog[:rows].copy() if readout_window > 0 else None,
     )

@@ -24,6 +24,7 @@ report states the step.
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 
 import control
@@ -33,7 +34,7 @@ from gyroctl.engine import EngineRun, run_loop
 from gyroctl.errors import NegativeResult, ParameterError
 from gyroctl.laws.design import Controller, ControllerDesign, as_design
 from gyroctl.laws.reference import rate_at, rate_profile_grid
-from gyroctl.metrics import compute_metrics
+from gyroctl.metrics import METRIC_KEYS, compute_metrics
 from gyroctl.parameters import (
     PAPER_DIMENSIONLESS,
     DimensionlessParameters,
@@ -98,11 +99,23 @@ class SimulationSettings:
         if abs(ratio - round(ratio)) > 1e-9 * max(ratio, 1.0) or round(ratio) < 1:
             raise ParameterError("t_final", self.t_final,
                                  f"be a whole number of steps (step = {self.step!r})")
+        if "output_step" in self.given():
+            ratio = self.output_step / self.step
+            if abs(ratio - round(ratio)) > 1e-9 * max(ratio, 1.0) or round(ratio) < 1:
+                raise ParameterError("output_step", self.output_step,
+                                     f"be a whole multiple of the step ({self.step!r})")
 
     @property
     def n_steps(self) -> int:
         """Number of steps, ``t_final / step``."""
         return round(self.t_final / self.step)
+
+    @property
+    def output_every(self) -> int:
+        """Steps between kept points: ``output_step / step`` (1 when not given)."""
+        if "output_step" not in self.given():
+            return 1
+        return round(self.output_step / self.step)
 
     def steps_per_sample(self, disturbance: Disturbance) -> int:
         """Steps per disturbance sample; the sample time must be a multiple of the step.
@@ -477,26 +490,35 @@ def simulate(
                                  "(the fast engine runs compiled laws, a gyroctl.laws."
                                  "Controller or a registered kind, without blocks)")
         settings = settings.replace(engine="python-control")
-    # Every step of a single run is kept (plant, control, outputs, controller states),
-    # about three times over once the response is built: refuse what would not fit.
+    # Every kept point of a single run (plant, control, outputs, controller states) is
+    # held about three times over once the response is built: refuse what would not
+    # fit. The python-control engine keeps every step until it has the metrics.
     row = 8 * (4 + 2 + ctrl.n_outputs + ctrl.n_states + 16)
-    need = 3 * row * (settings.n_steps + 1)
+    every = settings.output_every if settings.engine == "fast" else 1
+    need = 3 * row * (settings.n_steps // every + 2)
     if need > MAX_SINGLE_RUN_BYTES:
         raise ParameterError(
             "t_final", settings.t_final,
-            f"give at most {MAX_SINGLE_RUN_BYTES // (3 * row):,} steps for one run of "
-            f"{ctrl.name} (it would need {need / 2**30:.1f} GiB; use a larger step or "
-            "simulate_batch, which keeps decimated trajectories)")
+            f"give at most {MAX_SINGLE_RUN_BYTES // (3 * row):,} kept points for one run "
+            f"of {ctrl.name} (it would need {need / 2**30:.1f} GiB; keep fewer with a "
+            "larger output_step on the fast engine)")
     sps = settings.steps_per_sample(disturbance)
     n_samples = -(-settings.n_steps // sps) + 1
-    samples = disturbance.samples(n_samples, run)
     if settings.engine == "fast":
+        design = getattr(ctrl, "design", None)
+        model = (design.nominal(true_plant) if design is not None else true_plant).as_array()
+        window = round(readout.window / settings.step) if readout is not None else 0
         raw = run_loop(
-            ctrl, true_plant.as_array(), x0, reference.as_array(), samples,
+            ctrl, true_plant.as_array(), x0, reference.as_array(), disturbance.stream(run),
             steps_per_sample=sps, step=settings.step, n_steps=settings.n_steps,
             method=settings.method, bound=settings.state_bound, rate=rate_vec,
+            output_step=settings.output_every, decimate=settings.output_every,
+            transient=settings.transient, surface_tolerance=surface_tolerance,
+            readout_window=max(window, 1) if readout is not None else 0,
+            readout_model=model,
         )
     else:
+        samples = disturbance.samples(n_samples, run)
         raw = python_control_run(ctrl, true_plant, x0, reference, samples, sps, settings,
                                  blocks, rate_vec, applied=readout is not None)
     return _response(raw, ctrl, true_plant, reference, settings, surface_tolerance,
@@ -530,6 +552,8 @@ def run_metrics(raw: EngineRun, ctrl: Controller, plant: DimensionlessParameters
     -------
     dict
     """
+    if raw.stream is not None:
+        return _stream_metrics(raw, ctrl)
     t = raw.t
     ref = reference.evaluate(t)
     error = raw.plant_states[0:2] - ref[0:2]
@@ -559,21 +583,98 @@ def run_metrics(raw: EngineRun, ctrl: Controller, plant: DimensionlessParameters
     )
 
 
+def _has_rbf(ctrl) -> bool:
+    names = ctrl.output_names
+    design = getattr(ctrl, "design", None)
+    return ("gamma_hat[0]" in names and "gamma_hat[1]" in names
+            and (design is None or design.has_rbf))
+
+
+def _stream_metrics(raw: EngineRun, ctrl) -> dict:
+    """The metrics from the fast engine's streamed accumulators: the definitions of
+    :func:`gyroctl.metrics.compute_metrics`, taken on every step."""
+    st = raw.stream
+    out = dict.fromkeys(METRIC_KEYS)
+
+    def pair(v):
+        return [float(v[0]), float(v[1])]
+
+    finite, steady = st["finite"][0], st["steady"][0]
+    if st["points"][0] >= 2 and finite > 0:
+        out["iae"] = pair(st["iae"])
+        out["control_rms"] = pair(np.sqrt(st["u2"] / finite))
+        out["control_peak"] = pair(st["u_peak"])
+    if steady >= 2:
+        out["rms_error"] = pair(np.sqrt(st["e2"] / steady))
+        out["max_error"] = pair(st["e_peak"])
+        out["control_rms_steady"] = pair(np.sqrt(st["u2_steady"] / steady))
+        out["control_peak_steady"] = pair(st["u_peak_steady"])
+        span = st["t_last"][0] - st["t_first"][0]
+        if span > 0:
+            out["chattering_index"] = pair(st["u_variation"] / span)
+        if _has_rbf(ctrl):
+            out["dynamics_estimate_rms_error"] = pair(np.sqrt(st["gamma_error2"] / steady))
+    names = ctrl.output_names
+    if "s[0]" in names and "s[1]" in names and st["s_seen"].all():
+        out["surface_peak"] = pair(st["s_peak"])
+        last = round(st["final_time"] / st["step"])
+        reach = []
+        for axis in range(2):
+            k = int(st["s_last_outside"][axis])
+            reach.append(0.0 if k < 0 else None if k == last else (k + 1) * st["step"])
+        out["reaching_time"] = None if reach == [None, None] else reach
+    layout = ctrl.state_layout
+    if ("theta_hat" in dict(layout.blocks) and layout.width("theta_hat") > 0
+            and st["quarter_seen"][0] and not raw.diverged):
+        block = layout.slice("theta_hat")
+        change = np.abs(raw.controller_states[block, -1] - st["quarter_state"][block])
+        out["theta_drift"] = pair(change.reshape(2, 3).max(axis=1))
+    return out
+
+
+def _decimated(raw: EngineRun, every: int) -> EngineRun:
+    """A full-resolution run kept every ``every`` steps and at its last point."""
+    if every == 1:
+        return raw
+    n = raw.t.size
+    keep = np.unique(np.r_[np.arange(0, n, every), n - 1])
+
+    def cut(a):
+        return None if a is None else a[..., keep]
+
+    return dataclasses.replace(
+        raw, t=raw.t[keep], plant_states=cut(raw.plant_states), control=cut(raw.control),
+        outputs=cut(raw.outputs), disturbance=cut(raw.disturbance),
+        applied_control=cut(raw.applied_control), readout=cut(raw.readout),
+        signals=None if raw.signals is None else {k: v[keep] for k, v in raw.signals.items()},
+        controller_times=raw.controller_times[keep] if raw.controller_times.size == n
+        else raw.controller_times,
+        controller_states=raw.controller_states[:, keep]
+        if raw.controller_states.shape[1] == n else raw.controller_states)
+
+
 def _response(raw: EngineRun, ctrl: Controller, plant, reference, settings,
               surface_tolerance, rate_vec, readout=None) -> ClosedLoopResponse:
+    # Metrics (and the python-control engine's readout) from the full run, then the
+    # points kept every output_step (the fast engine streamed both already).
+    metrics = run_metrics(raw, ctrl, plant, reference, settings, surface_tolerance, rate_vec)
+    if readout is not None and raw.readout is None:
+        design = getattr(ctrl, "design", None)
+        nominal = design.nominal(plant) if design is not None else plant
+        raw = dataclasses.replace(raw, readout=rate_readout(
+            raw.t, raw.plant_states[0:2], raw.plant_states[2:4], raw.applied_control,
+            nominal, readout.window))
+    if raw.stream is None:
+        raw = _decimated(raw, settings.output_every)
     t = raw.t
     ref = reference.evaluate(t)
     q = raw.plant_states
     error = q[0:2] - ref[0:2]
     gamma = _true_gamma(plant, q, t, rate_vec)
     names = list(ctrl.output_names)
-    metrics = run_metrics(raw, ctrl, plant, reference, settings, surface_tolerance, rate_vec)
     extra = dict(raw.signals or {})
     if readout is not None:
-        design = getattr(ctrl, "design", None)
-        nominal = design.nominal(plant) if design is not None else plant
-        extra["omega_z_readout"] = rate_readout(t, q[0:2], q[2:4], raw.applied_control,
-                                                nominal, readout.window)
+        extra["omega_z_readout"] = raw.readout
     wz = np.empty(t.size)
     rate_profile_grid(np.ascontiguousarray(t), rate_vec, wz)
     labels = [*STATE_NAMES, *REFERENCE_OUTPUTS, "u[0]", "u[1]", *names,

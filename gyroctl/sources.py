@@ -22,7 +22,7 @@ from gyroctl.errors import ParameterError
 from gyroctl.spec import SPEC, record
 
 __all__ = ["DISTURBANCE_KINDS", "RATE_KINDS", "Disturbance", "RateProfile", "Reference",
-           "seed_sequence"]
+           "SampleStream", "seed_sequence"]
 
 DISTURBANCE_KINDS = SPEC.selectors["disturbance.kind"].names
 """The disturbance kinds (from the spec)."""
@@ -146,6 +146,24 @@ class Disturbance:
         rng = np.random.default_rng(seed_sequence(self.seed, run))
         return rng.standard_normal((n_samples, 2)) * np.asarray(self.std)
 
+    def stream(self, run: int = 0) -> SampleStream:
+        """The samples of :meth:`samples`, drawn in order, chunk by chunk.
+
+        A long run needs its samples one stretch at a time, never all at once; the
+        chunks join into exactly ``samples(n, run)`` (numpy's generators draw the same
+        numbers in chunks as in one call).
+
+        Parameters
+        ----------
+        run : int
+            Index of the run in a batch (selects the random stream).
+
+        Returns
+        -------
+        SampleStream
+        """
+        return SampleStream(self, run)
+
     def at(self, t, samples: np.ndarray) -> np.ndarray:
         """The held value at times ``t`` from ``samples``: ``samples[floor(t / Ts)]``.
 
@@ -166,6 +184,75 @@ class Disturbance:
         k = np.floor(np.asarray(t, dtype=float) / self.sample_time * (1 + 1e-12) + 1e-9)
         k = np.clip(k.astype(np.int64), 0, samples.shape[0] - 1)
         return np.moveaxis(samples[k], -1, 0)
+
+
+class SampleStream:
+    """Disturbance samples by index ranges, drawn in order (see :meth:`Disturbance.stream`).
+
+    Parameters
+    ----------
+    source : Disturbance or numpy.ndarray
+        The disturbance, or an ``(n, 2)`` array of its samples.
+    run : int
+        Index of the run in a batch (for a random disturbance).
+    """
+
+    def __init__(self, source, run: int = 0):
+        self._array = None
+        self._source = None
+        if isinstance(source, np.ndarray):
+            self._array = np.ascontiguousarray(source, dtype=float)
+            if self._array.ndim != 2 or self._array.shape[1] != 2:
+                raise ValueError(f"samples have shape {self._array.shape}; need (n, 2)")
+        else:
+            self._source = source
+            if source.is_random:
+                self._rng = np.random.default_rng(seed_sequence(source.seed, run))
+        self._pos = 0
+        self._tail = np.zeros((0, 2))
+
+    def get(self, start: int, stop: int) -> np.ndarray:
+        """Samples ``start .. stop - 1``.
+
+        For a random disturbance the ranges must come in order: ``start`` at most the
+        previous ``stop``, and not before the previous range's start.
+
+        Parameters
+        ----------
+        start, stop : int
+            Sample indices, ``0 <= start < stop``.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(stop - start, 2)`` [-].
+        """
+        if self._array is not None:
+            if stop > self._array.shape[0]:
+                raise ValueError(f"disturbance has {self._array.shape[0]} samples; "
+                                 f"needs {stop}")
+            return self._array[start:stop]
+        d = self._source
+        n = stop - start
+        if d.kind == "none":
+            return np.zeros((n, 2))
+        if d.kind == "constant":
+            return np.tile(np.asarray(d.value), (n, 1))
+        if d.kind == "sinusoid":
+            t = np.arange(start, stop)[:, None] * d.sample_time
+            return np.asarray(d.amplitude) * np.sin(np.asarray(d.frequency) * t
+                                                    + np.asarray(d.phase))
+        first = self._pos - self._tail.shape[0]
+        if start < first or start > self._pos:
+            raise ValueError(f"samples {start}..{stop} out of order (drawn up to {self._pos})")
+        fresh = np.zeros((0, 2))
+        if stop > self._pos:
+            fresh = self._rng.standard_normal((stop - self._pos, 2)) * np.asarray(d.std)
+        chunk = np.concatenate([self._tail[start - first:], fresh])[: stop - start]
+        if stop > self._pos:
+            self._tail = np.concatenate([self._tail, fresh])[-max(stop - start, 1):]
+            self._pos = stop
+        return np.ascontiguousarray(chunk)
 
 
 @record(SPEC, "rate", selector="kind")

@@ -692,9 +692,11 @@ def record(spec: Spec, table: str, *, fields: Iterable[str] | None = None,
 
         @functools.wraps(init)
         def __init__(self, *args, **kwargs):
-            init(self, *args, **kwargs)
+            # What was given is known to the _check hook (a key whose missing value
+            # follows a rule, Param.derived, is checked only when given).
             given = frozenset(positional[:len(args)]) | frozenset(kwargs)
             object.__setattr__(self, "_given", given & set(names))
+            init(self, *args, **kwargs)
             self._refuse_unused()
 
         def _refuse_unused(self):
@@ -756,8 +758,8 @@ def record(spec: Spec, table: str, *, fields: Iterable[str] | None = None,
         def _unchecked(cls_, given=(), **values):
             """Build without the unused-key check; ``given`` is what counts as set."""
             obj = cls_.__new__(cls_)
-            init(obj, **values)
             object.__setattr__(obj, "_given", frozenset(given) & set(names))
+            init(obj, **values)
             return obj
 
         cls.__init__ = __init__

@@ -269,6 +269,9 @@ TABLES = (
                   "diverged", check=positive),
             Param("transient", 1.0, "float", "metrics of the steady state start here",
                   "time units", check=non_negative),
+            Param("output_step", 1e-3, "float", "trajectories are kept every output_step, "
+                  "a multiple of step; the metrics are taken on every step whatever it is",
+                  "time units", check=positive, derived="the step"),
         ),
     ),
     Table(
