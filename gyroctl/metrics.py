@@ -1,4 +1,10 @@
-"""Closed-loop metrics, computed once from a run's arrays, whatever produced them.
+"""Closed-loop metrics: their definitions, computed from a run's arrays.
+
+The fast engine takes the same definitions on every step while it runs (streamed, in
+:mod:`gyroctl.engine`), so that its metrics do not depend on what it keeps
+(``[simulation] output_step``); :func:`compute_metrics` takes them on full arrays,
+for the python-control engine and as the reference the streamed figures are tested
+against.
 
 Every metric is a two-element list ``[x axis, y axis]``, or ``None`` where it does not
 apply (no surface output, no RBF estimate, no fuzzy parameters, or a run that ended
@@ -22,7 +28,8 @@ final time):
   ``t >= T0``, where ``Gamma_hat`` is an RBF estimate;
 * ``theta_drift``: ``max_m |theta_hat_im(T) - theta_hat_im(0.75 T)|`` (the quarter
   mark at step ``floor(0.75 N)``), the change of
-  the fuzzy parameters over the last quarter of the run.
+  the fuzzy parameters over the last quarter of the run (``None`` from the fast
+  engine for a run that diverged: its quarter mark is not known while it runs).
 """
 
 from __future__ import annotations
