@@ -74,3 +74,22 @@ def test_compare_command_writes_the_table_and_figures(run_cli, tmp_path):
                 float(cell)
     bad = run_cli("compare", "--controller", "nofile.py:X", "--out", "cmp2")
     assert bad.returncode == 2 and "nofile.py" in bad.stderr
+
+
+def test_compare_reads_the_rate_of_every_controller():
+    # The readout is on in compare: run 0's readout against the true rate, after the
+    # window (here 1 time unit), recomputed from a single simulate with the readout.
+    from gyroctl.readout import Readout
+
+    config = parse_config({"simulation": {"t_final": 3.0}, "readout": {"window": 1.0}},
+                          kinds=("pid", "adaptive_smc"))
+    result = compare(config, ("pid", "adaptive_smc"), runs=2, checks=False)
+    for row, kind in zip(result.rows, ("pid", "adaptive_smc"), strict=True):
+        resp = simulate(kind, t_final=3.0, readout=Readout(window=1.0))
+        late = resp.time >= 1.0
+        err = resp.signal("omega_z_readout")[late] - resp.signal("omega_z")[late]
+        assert row["rate_readout_rms_error"] == pytest.approx(
+            np.sqrt(np.mean(err**2)), rel=1e-12)
+    # Only a kind with an online estimate has the estimate's error.
+    assert result.rows[0]["rate_estimate_rms_error"] is None
+    assert result.rows[1]["rate_estimate_rms_error"] > 0

@@ -321,8 +321,9 @@ def comparison_markdown(comparison) -> str:
         "transient.", "",
         "| controller | engine | rms error | peak error (worst) | rms control | peak "
         "control | chattering index | reaching time | disk margin | H-inf d->e | "
-        "check-gains | diverged |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "rate readout rms (run 0) | rate estimate rms (run 0) | check-gains | diverged |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- "
+        "| --- |",
     ]
     for row in comparison.rows:
         lines.append(
@@ -331,6 +332,8 @@ def comparison_markdown(comparison) -> str:
             f"{cell(row, 'control_rms_steady')} | {cell(row, 'control_peak_steady')} | "
             f"{cell(row, 'chattering_index')} | {cell(row, 'reaching_time')} | "
             f"{fmt(row['disk_margin'], '.3g')} | {fmt(row['hinf_d_to_e'], '.3g')} | "
+            f"{fmt(row['rate_readout_rms_error'], '.3g')} | "
+            f"{fmt(row['rate_estimate_rms_error'], '.3g')} | "
             f"{row['check_gains'] or '-'} | {row['diverged']} of {row['runs']} |")
     return "\n".join(lines) + "\n"
 

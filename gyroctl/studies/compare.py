@@ -120,6 +120,23 @@ def _summarise(name, engine, metrics: list[dict], diverged, loop_figures, verdic
     return row
 
 
+def _rate_figures(resp, scenario) -> dict:
+    """Rms errors of run 0's rate readout and, where the controller has one, of its
+    online estimate ``omega_z_hat``, after the transient and the readout's window."""
+    start = max(scenario.settings.transient, scenario.readout.window)
+    late = resp.time >= start
+    true = resp.signal("omega_z")[late]
+    out = {}
+    for key, name in (("rate_readout_rms_error", "omega_z_readout"),
+                      ("rate_estimate_rms_error", "omega_z_hat")):
+        if name in resp.output_labels and late.any() and not resp.diverged:
+            err = resp.signal(name)[late] - true
+            out[key] = float(np.sqrt(np.mean(err**2)))
+        else:
+            out[key] = None
+    return out
+
+
 def _loop_figures(design, plant, boundary_layer) -> dict:
     """Disk margin and H-inf d -> e of the linearised loop (None where undefined)."""
     from gyroctl.analysis import linear_loop
@@ -189,6 +206,10 @@ def compare(config: Config | None = None, kinds=None, *, controllers=(), runs: i
     phi = config.table("analysis")["boundary_layer"]
     context = CheckContext.from_config(config) if checks else None
     rows, examples, names = [], {}, []
+    # The readout is on in compare: every controller's rate readout on run 0.
+    from gyroctl.readout import Readout
+
+    scenario = scenario.replace(readout=scenario.readout or Readout())
     for kind in kinds:
         # The controllers keep the nominal model whatever plant a run closes them around.
         design = scenario.design.for_kind(kind).replace(model=plant)
@@ -200,6 +221,7 @@ def compare(config: Config | None = None, kinds=None, *, controllers=(), runs: i
                     if checks else None)
         rows.append(_summarise(kind, "fast", batch.metrics, batch.diverged,
                                _loop_figures(design, plant, phi), verdict_))
+        rows[-1].update(_rate_figures(examples[kind], scenario))
         names.append(kind)
     for user in controllers:
         # A python-control system's runs go to forked processes, a compiled
@@ -219,6 +241,7 @@ def compare(config: Config | None = None, kinds=None, *, controllers=(), runs: i
         if isinstance(user, control.InputOutputSystem):
             figures = _loop_of(system_loop(user, plant))
         rows.append(_summarise(name, engine, metrics, diverged, figures, None))
+        rows[-1].update(_rate_figures(resp0, scenario))
         names.append(name)
     return Comparison(names, rows, examples, runs, uncertain, time.perf_counter() - start)
 
