@@ -142,12 +142,15 @@ def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_
     steps_per_sample = status[6]
     xprev = np.empty(4)
     xt = np.empty(4)
+    ym = np.empty(4)
+    noisy = dist.shape[1] > 2
     xct = np.empty(nc)
     r = np.empty(6)
     kx = np.zeros((4, 4))
     kc = np.zeros((4, nc))
     u = np.empty(2)
     uapp = np.empty(2)
+    xapp = np.empty(4)
     out = np.zeros(nout)
     n_stages = 4 if method == 0 else 1
     num = fstate[0]
@@ -164,6 +167,8 @@ def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_
         sample = k // steps_per_sample - first_sample
         d0 = dist[sample, 0]
         d1 = dist[sample, 1]
+        # With noise (gyroctl.noise): the rate's flicker drift and the measurement noise.
+        drift = dist[sample, 2] if noisy else 0.0
         for i in range(4):
             xprev[i] = x[i]
         for s in range(n_stages):
@@ -179,7 +184,12 @@ def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_
                 for i in range(nc):
                     xct[i] = xc[i] + a * kc[s - 1, i]
             sinusoid_reference(t + a, ref, r)
-            law(t + a, xct, xt, r, p, kc[s], u, out)
+            if noisy:
+                for i in range(4):
+                    ym[i] = xt[i] + dist[sample, 3 + i]
+                law(t + a, xct, ym, r, p, kc[s], u, out)
+            else:
+                law(t + a, xct, xt, r, p, kc[s], u, out)
             # The control the step applies: the method's weighted mean of its stages.
             wu = 1.0 if n_stages == 1 else (1.0 / 6.0 if s == 0 or s == 3 else 1.0 / 3.0)
             if s == 0:
@@ -205,13 +215,17 @@ def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_
                     srow += 1
                 uapp[0] = wu * u[0]
                 uapp[1] = wu * u[1]
+                for i in range(4):
+                    xapp[i] = wu * xt[i]
             else:
                 uapp[0] += wu * u[0]
                 uapp[1] += wu * u[1]
+                for i in range(4):
+                    xapp[i] += wu * xt[i]
             acc0, acc1 = gyroscope_acceleration(
                 xt[0], xt[1], xt[2], xt[3], u[0] + d0, u[1] + d1,
                 plant[0], plant[1], plant[2], plant[3], plant[4], plant[5],
-                rate_at(t + a, rate),
+                rate_at(t + a, rate) + drift,
             )
             kx[s, 0] = xt[2]
             kx[s, 1] = xt[3]
@@ -229,11 +243,13 @@ def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_
             for i in range(nc):
                 xc[i] += h * kc[0, i]
         if readout_width > 0:
-            # The step's averaged Eq. (4) (gyroctl.readout): y = omega_z phi + d.
-            qm0 = 0.5 * (x[0] + xprev[0])
-            qm1 = 0.5 * (x[1] + xprev[1])
-            vm0 = 0.5 * (x[2] + xprev[2])
-            vm1 = 0.5 * (x[3] + xprev[3])
+            # The step's averaged Eq. (4) (gyroctl.readout): y = omega_z phi + d, with
+            # the means the integrator applied (its stages' weighted mean), so that
+            # the equation holds to rounding whatever the law does within the step.
+            qm0 = xapp[0]
+            qm1 = xapp[1]
+            vm0 = xapp[2]
+            vm1 = xapp[3]
             # nominal: [omega_x^2, omega_y^2, omega_xy, d_xx, d_yy, d_xy, omega_z].
             y0 = ((x[2] - xprev[2]) / h + nominal[3] * vm0 + nominal[5] * vm1
                   + nominal[0] * qm0 + nominal[2] * qm1 - uapp[0])
@@ -342,6 +358,10 @@ class EngineRun:
         weighted mean of its stages' ``u`` (RK4: 1/6, 1/3, 1/3, 1/6); NaN at the last
         point. It differs from ``control`` (``u`` at ``t_k``) where the law switches
         within a step. ``None`` where not computed.
+    applied_state : numpy.ndarray, optional
+        ``(4, len(t))``: the same weighted mean of the stages' plant states, the
+        ``q``, ``q'`` the step's update used; with ``applied_control`` the step's
+        Eq. (4) holds to rounding. ``None`` where not computed.
     stream : dict, optional
         The fast engine's streamed accumulators (:data:`STREAM_FIELDS`), taken on every
         step whatever was kept; :func:`gyroctl.simulation.run_metrics` turns them into
@@ -362,6 +382,7 @@ class EngineRun:
     divergence: str | None
     signals: dict | None = None
     applied_control: np.ndarray | None = None
+    applied_state: np.ndarray | None = None
     stream: dict | None = None
     readout: np.ndarray | None = None
 
@@ -387,6 +408,7 @@ def run_loop(
     surface_tolerance: float = 1.0,
     readout_window: int = 0,
     readout_model: np.ndarray | None = None,
+    noise=None,
 ) -> EngineRun:
     """Run one closed loop on the compiled engine.
 
@@ -442,6 +464,10 @@ def run_loop(
     readout_model : numpy.ndarray, optional
         The readout's nominal model (seven entries, ``DIMENSIONLESS_FIELDS`` order; the
         rate is not used); default ``plant``.
+    noise : gyroctl.noise.NoiseStream, optional
+        Per-step noise (:meth:`gyroctl.noise.NoiseModel.stream`): a force added to the
+        disturbance, a drift of the rate the Coriolis coupling sees, and noise on the
+        state the law measures. The kept ``disturbance`` is then the total force.
 
     Returns
     -------
@@ -500,6 +526,13 @@ def run_loop(
         first = k0 // sps
         # One sample more than the steps need: the disturbance at the next point.
         chunk = stream.get(first, (k1 - 1) // sps + 2)
+        if noise is not None:
+            # Per step: the held disturbance plus the noise (then one sample a step).
+            steps = np.arange(k0, k1 + 1)
+            extra = noise.get(k0, k1 + 1)
+            extra[:, 0:2] += chunk[steps // sps - first]
+            chunk, first = extra, k0
+            status[6] = 1
         row0 = int(status[2])
         _run_kernel(
             controller.law, plant, rate, x, xc, p, ref, chunk, first, k0, k1,
@@ -509,7 +542,8 @@ def run_loop(
             rolog, tlog, xclog, xq, acc, fstate, status,
         )
         rows_k = np.rint(tlog[row0:int(status[2])] / step).astype(np.int64)
-        kept_samples.append(chunk[np.minimum(rows_k // sps - first, chunk.shape[0] - 1)])
+        per = int(status[6])
+        kept_samples.append(chunk[np.minimum(rows_k // per - first, chunk.shape[0] - 1), :2])
         if status[1] >= 0:
             break
     done, bad, rows, srows = (int(v) for v in status[:4])

@@ -35,6 +35,7 @@ from gyroctl.errors import NegativeResult, ParameterError
 from gyroctl.laws.design import Controller, ControllerDesign, as_design
 from gyroctl.laws.reference import rate_at, rate_profile_grid
 from gyroctl.metrics import METRIC_KEYS, compute_metrics
+from gyroctl.noise import NoiseModel
 from gyroctl.parameters import (
     PAPER_DIMENSIONLESS,
     DimensionlessParameters,
@@ -268,7 +269,7 @@ def _true_gamma(plant: DimensionlessParameters, states: np.ndarray,
 
 
 def python_control_run(controller, plant, x0, reference, samples, sps, settings,
-                       blocks=(), rate=None, applied=False):
+                       blocks=(), rate=None, applied=False, drift=None):
     """Step the python-control interconnection's right-hand side with a fixed step.
 
     Parameters
@@ -296,6 +297,9 @@ def python_control_run(controller, plant, x0, reference, samples, sps, settings,
     applied : bool, optional
         Also compute the control each step applies (``applied_control``: the
         outputs at every stage, which costs three more output evaluations a step).
+    drift : numpy.ndarray, optional
+        Per step, a drift added to the rate the plant sees (the flicker of
+        :mod:`gyroctl.noise`).
 
     Returns
     -------
@@ -323,16 +327,18 @@ def python_control_run(controller, plant, x0, reference, samples, sps, settings,
     labels = list(sys.output_labels)
     u_rows = [labels.index("u[0]"), labels.index("u[1]")]
     u_applied = np.full((n + 1, 2), np.nan) if applied else None
+    x_applied = np.full((n + 1, 4), np.nan) if applied else None
     done, bad = n, -1
     rk4 = settings.method == "rk4"
     for k in range(n):
         t = k * h
         d = samples[k // sps]
-        u = np.array([d[0], d[1], rate_at(t, rate)])
+        b = 0.0 if drift is None else drift[k]
+        u = np.array([d[0], d[1], rate_at(t, rate) + b])
         outs[k] = sys.output(t, x, u)
         k1 = sys.dynamics(t, x, u)
         if rk4:
-            u[2] = rate_at(t + h / 2, rate)
+            u[2] = rate_at(t + h / 2, rate) + b
             x2 = x + h / 2 * k1
             k2 = sys.dynamics(t + h / 2, x2, u)
             x3 = x + h / 2 * k2
@@ -340,7 +346,8 @@ def python_control_run(controller, plant, x0, reference, samples, sps, settings,
             if applied:
                 mid = (sys.output(t + h / 2, x2, u)[u_rows]
                        + sys.output(t + h / 2, x3, u)[u_rows])
-            u[2] = rate_at(t + h, rate)
+                x_applied[k] = (x[:4] + 2 * x2[:4] + 2 * x3[:4] + (x + h * k3)[:4]) / 6
+            u[2] = rate_at(t + h, rate) + b
             x4 = x + h * k3
             k4 = sys.dynamics(t + h, x4, u)
             if applied:
@@ -350,6 +357,7 @@ def python_control_run(controller, plant, x0, reference, samples, sps, settings,
         else:
             if applied:
                 u_applied[k] = outs[k, u_rows]
+                x_applied[k] = x[:4]
             x = x + h * k1
         states[k + 1] = x
         over = np.flatnonzero(~(np.abs(x[:4]) <= settings.state_bound))
@@ -387,6 +395,7 @@ def python_control_run(controller, plant, x0, reference, samples, sps, settings,
         divergence=divergence,
         signals=extra or None,
         applied_control=u_applied[: done + 1].T.copy() if applied else None,
+        applied_state=x_applied[: done + 1].T.copy() if applied else None,
     )
 
 
@@ -402,6 +411,7 @@ def simulate(
     blocks=(),
     rate: RateProfile | None = None,
     readout: Readout | None = None,
+    noise: NoiseModel | None = None,
     **setting_changes,
 ) -> ClosedLoopResponse:
     """Simulate a closed loop with a fixed step; return every signal and the metrics.
@@ -441,6 +451,11 @@ def simulate(
         Add the signal ``omega_z_readout``, the rate read from the loop's signals
         (:func:`gyroctl.readout.rate_readout`; the nominal ``D``, ``K`` are the design's,
         or the plant's for a controller without a design). Default: no readout.
+    noise : NoiseModel, optional
+        Noise (:mod:`gyroctl.noise`): the thermomechanical force (for a physical
+        device), a flicker drift of the rate, measurement noise (fast engine only),
+        drawn from run ``run``'s own stream. The signals ``d[0]``, ``d[1]`` are then
+        the total force. Default: none.
     **setting_changes
         Fields of :class:`SimulationSettings` to change (``t_final=5``, ``x0=...``).
 
@@ -504,6 +519,10 @@ def simulate(
             "larger output_step on the fast engine)")
     sps = settings.steps_per_sample(disturbance)
     n_samples = -(-settings.n_steps // sps) + 1
+    if noise is not None and noise.measures and settings.engine != "fast":
+        raise ParameterError("noise.position_psd", noise.position_psd, "be 0 on the "
+                             "python-control engine, and so must velocity_psd (measurement "
+                             "noise runs on the fast engine)")
     if settings.engine == "fast":
         design = getattr(ctrl, "design", None)
         model = (design.nominal(true_plant) if design is not None else true_plant).as_array()
@@ -516,11 +535,19 @@ def simulate(
             transient=settings.transient, surface_tolerance=surface_tolerance,
             readout_window=max(window, 1) if readout is not None else 0,
             readout_model=model,
+            noise=None if noise is None else noise.stream(true_plant, settings.step,
+                                                          settings.n_steps, run),
         )
     else:
         samples = disturbance.samples(n_samples, run)
+        drift = None
+        if noise is not None:
+            n = settings.n_steps
+            extra = noise.stream(true_plant, settings.step, n, run).get(0, n + 1)
+            samples = samples[np.arange(n + 1) // sps] + extra[:, 0:2]
+            sps, drift = 1, extra[:, 2]
         raw = python_control_run(ctrl, true_plant, x0, reference, samples, sps, settings,
-                                 blocks, rate_vec, applied=readout is not None)
+                                 blocks, rate_vec, applied=readout is not None, drift=drift)
     return _response(raw, ctrl, true_plant, reference, settings, surface_tolerance,
                      rate_vec, readout)
 
@@ -645,7 +672,8 @@ def _decimated(raw: EngineRun, every: int) -> EngineRun:
     return dataclasses.replace(
         raw, t=raw.t[keep], plant_states=cut(raw.plant_states), control=cut(raw.control),
         outputs=cut(raw.outputs), disturbance=cut(raw.disturbance),
-        applied_control=cut(raw.applied_control), readout=cut(raw.readout),
+        applied_control=cut(raw.applied_control), applied_state=cut(raw.applied_state),
+        readout=cut(raw.readout),
         signals=None if raw.signals is None else {k: v[keep] for k, v in raw.signals.items()},
         controller_times=raw.controller_times[keep] if raw.controller_times.size == n
         else raw.controller_times,
@@ -662,7 +690,7 @@ def _response(raw: EngineRun, ctrl: Controller, plant, reference, settings,
         design = getattr(ctrl, "design", None)
         nominal = design.nominal(plant) if design is not None else plant
         raw = dataclasses.replace(raw, readout=rate_readout(
-            raw.t, raw.plant_states[0:2], raw.plant_states[2:4], raw.applied_control,
+            raw.t, raw.plant_states[2:4], raw.applied_state, raw.applied_control,
             nominal, readout.window))
     if raw.stream is None:
         raw = _decimated(raw, settings.output_every)

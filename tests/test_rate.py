@@ -215,14 +215,14 @@ KINDS = ("bpidgsmc", "nbpidgsmc", "nbpidgsmfc", "pid", "smc", "lqr", "adaptive_s
 def test_the_readout_reads_the_rate_under_every_kind(kind):
     from gyroctl.readout import Readout
 
-    # No disturbance: Eq. (4) averaged over each step holds to the integrator's
-    # accuracy, so the readout is the true rate (measured: at most 9e-5 off, under
-    # BPIDGSMC's hard switching, after the first window).
+    # No disturbance: Eq. (4) over each step, with the means the integrator applied,
+    # holds to rounding, so the readout is the true rate whatever the law does within
+    # a step (measured: 2e-15 off at most, after the first window).
     resp = simulate(kind, disturbance=NONE, t_final=25.0, readout=Readout())
     est = resp.signal("omega_z_readout")
     assert est[0] == 0.0
     late = resp.time >= 15.0
-    assert np.abs(est[late] - P.omega_z).max() < 2e-4
+    assert np.abs(est[late] - P.omega_z).max() < 1e-12
 
 
 def test_readout_noise_is_the_least_squares_variance():

@@ -2,7 +2,7 @@
 stiffness and damping, by composite adaptation.
 
 The plant's dynamics are linear in seven parameters,
-``theta = [d_xx, d_xy, d_yy, omega_x^2, omega_xy, omega_y^2, omega_z]``:
+``theta = [d_xx, d_xy, d_yy, omega_x^2, omega_xy, omega_y^2, omega_z]``::
 
     (D + 2 Omega) q' + K q = Y(q, q') theta,
     Y = [[q0', q1', 0, q0, q1, 0, -2 q1'],

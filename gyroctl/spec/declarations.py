@@ -240,6 +240,34 @@ TABLES = (
         ),
     ),
     Table(
+        "noise",
+        "Noise, seeded; its presence switches it on. Densities are one-sided power "
+        "spectral densities: a white sample held for a step h has variance S / (2 h). "
+        "Dimensionless units: a density in (unit)^2 per (1 / time unit).",
+        (
+            Param("thermomechanical", True, "bool", "the Brownian force noise of the "
+                  "damping, one-sided PSD 4 k_B T D on the two axes (fluctuation-"
+                  "dissipation; needs the physical scales)", "",
+                  derived="true for a physical device, false for a dimensionless one"),
+            Param("temperature", 300.0, "float", "temperature T of the thermomechanical "
+                  "noise", "K", check=positive, symbol="T"),
+            Param("position_psd", 0.0, "float", "white noise of the measured positions "
+                  "(each axis), seen by the controller (fast engine)", "q0^2 time unit",
+                  check=non_negative),
+            Param("velocity_psd", 0.0, "float", "white noise of the measured velocities "
+                  "(each axis), seen by the controller (fast engine)",
+                  "q0^2 / time unit", check=non_negative),
+            Param("flicker_psd", 0.0, "float", "level h(-1) of a flicker (1/f) drift b(t) of the "
+                  "rate the Coriolis coupling sees, one-sided PSD h(-1) / f (f in cycles "
+                  "per time unit): a bias instability sqrt(2 ln 2 h(-1)) / 0.664",
+                  "rate^2", check=non_negative, symbol="h_{-1}"),
+            Param("seed", 0, "int", "seed (run i draws from SeedSequence(seed, "
+                  "spawn_key=(i, 1)), apart from the disturbance's)", "",
+                  check=non_negative),
+        ),
+        switch=True,
+    ),
+    Table(
         "readout",
         "The rate readout omega_z_readout, for every controller: a least-squares fit, "
         "over a sliding window, of the rate-free nominal terms qd'' + D_n q' + K_n q - u "
