@@ -567,3 +567,148 @@ def plot_comparison_bars(comparison, metric: str = "rms_error", *,
                  fontsize=10)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return fig
+
+
+# -- the rate sensor's datasheet (gyroctl rate) ------------------------------------------
+def plot_allan(sheet, *, title: str | None = None):
+    """The Allan deviation of the rate record, the averaged model, the reading points.
+
+    Parameters
+    ----------
+    sheet : gyroctl.studies.rate.Datasheet
+        The datasheet.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    a, v = sheet.allan, sheet.values
+    fig, ax = plt.subplots(figsize=(7.5, 4.8), constrained_layout=True)
+    ax.loglog(a["taus"], a["adev"], "o-", color=_PALETTE[0], ms=3,
+              label=f"simulation ({sheet.output})")
+    ax.loglog(a["model_taus"], a["model_adev"], "-", color=_PALETTE[2], lw=1,
+              label="averaged model")
+    if a["arw"] is not None:
+        t = a["taus"][a["white"]]
+        ax.loglog(t, a["arw"] / np.sqrt(t), "--", color=_PALETTE[1],
+                  label=f"-1/2 fit: N = {a['arw']:.3g}")
+    if v["arw_predicted"]:
+        t = a["model_taus"]
+        ax.loglog(t, v["arw_predicted"] / np.sqrt(t), ":", color="k", lw=1,
+                  label=f"predicted: N = {v['arw_predicted']:.3g}")
+    k = a["min_index"]
+    ax.plot(a["model_taus"][k], a["model_adev"][k], "s", color=_PALETTE[3],
+            label=f"minimum {a['model_adev'][k]:.3g}: bias instability "
+                  f"{v['bias_instability']:.3g} (= min / 0.664)")
+    if sheet.settings.get("record_s"):
+        one_s = sheet.settings["record"] / sheet.settings["record_s"]  # time units in 1 s
+        ax.axvline(one_s, color="0.5", lw=0.8, ls="--")
+        if a["arw"] is not None:
+            ax.plot(one_s, a["arw"] / np.sqrt(one_s), "D", color=_PALETTE[1],
+                    label="ARW read at tau = 1 s")
+    ax.set_xlabel("cluster time tau [time units]")
+    ax.set_ylabel("Allan deviation of the rate [-]")
+    ax.set_title(title or f"{sheet.kind}: Allan deviation of the zero-rate output")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def plot_scale_factor(sheet, *, title: str | None = None):
+    """The scale-factor sweep: output against input, and the residual of the fit.
+
+    Parameters
+    ----------
+    sheet : gyroctl.studies.rate.Datasheet
+        The datasheet.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    r, y = sheet.sweep["rates"], sheet.sweep["outputs"]
+    sf = sheet.values["scale_factor"]
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(7, 5), sharex=True,
+                                  constrained_layout=True)
+    ax.plot(r, y, "o", color=_PALETTE[0], label="output")
+    ax.plot(r, np.polyval(np.polyfit(r, y, 1), r), "-", color=_PALETTE[1],
+            label=f"fit: scale factor {sf:.8f}")
+    ax.set_ylabel("output rate [-]")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    resid = y - np.polyval(np.polyfit(r, y, 1), r)
+    full = max(abs(r.min()), abs(r.max()))
+    ax2.plot(r, resid / full * 1e6, "o-", color=_PALETTE[2])
+    ax2.set_xlabel("true rate omega_z [-]")
+    ax2.set_ylabel("residual [ppm of full scale]")
+    ax2.grid(alpha=0.3)
+    fig.suptitle(title or f"{sheet.kind}: scale factor and nonlinearity")
+    return fig
+
+
+def plot_bandwidth(sheet, *, title: str | None = None):
+    """The gain of the output against the true rate's frequency, with the -3 dB point.
+
+    Parameters
+    ----------
+    sheet : gyroctl.studies.rate.Datasheet
+        The datasheet.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    f, g = sheet.bandwidth["frequencies"], sheet.bandwidth["gains"]
+    fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
+    ax.semilogx(f, 20 * np.log10(g), "o-", color=_PALETTE[0])
+    ax.axhline(-3.0103, color="k", lw=0.8, ls="--", label="-3 dB")
+    bw = sheet.values["bandwidth"]
+    if bw is not None:
+        ax.axvline(bw, color=_PALETTE[1], lw=1, label=f"bandwidth {bw:.3g} rad per time unit")
+    ax.set_xlabel("frequency of the rate [rad per time unit]")
+    ax.set_ylabel("gain of the output [dB]")
+    ax.set_title(title or f"{sheet.kind}: bandwidth of the rate output")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def plot_rate_estimate(sheet, *, title: str | None = None):
+    """The output against the true rate in the slowest bandwidth run.
+
+    Parameters
+    ----------
+    sheet : gyroctl.studies.rate.Datasheet
+        The datasheet.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    resp = sheet.example
+    fig, ax = plt.subplots(figsize=(8, 3.6), constrained_layout=True)
+    ax.plot(resp.time, resp.signal("omega_z"), color="k", lw=1, label="true rate")
+    ax.plot(resp.time, resp.signal(sheet.output), color=_PALETTE[0], lw=1,
+            label=sheet.output)
+    ax.set_xlabel("t [time units]")
+    ax.set_ylabel("omega_z [-]")
+    ax.set_title(title or f"{sheet.kind}: the output against the true rate")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig

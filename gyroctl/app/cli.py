@@ -339,6 +339,31 @@ def _cmd_gain_map(args) -> int:
     return ExitCode.OK
 
 
+def _cmd_rate(args) -> int:
+    from gyroctl.app.folders import output_folder, write_run_record
+    from gyroctl.app.reports import datasheet_markdown, write_datasheet
+    from gyroctl.progress import Progress
+    from gyroctl.studies.rate import datasheet
+
+    config = load_config(args.config)
+    with output_folder(args.out, force=args.force) as tmp:
+        sheet = datasheet(config, progress=Progress("rate", _rate_steps(config)))
+        write_datasheet(sheet, tmp)
+        write_run_record(tmp, config, "rate", controller=sheet.kind, output=sheet.output,
+                         rate_wall_seconds=sheet.seconds)
+    if args.json:
+        print(dumps(sheet.as_dict()))
+    else:
+        sys.stdout.write(datasheet_markdown(sheet))
+        print(f"rate: datasheet in {args.out} ({sheet.seconds:.1f} s)")
+    return ExitCode.OK
+
+
+def _rate_steps(config) -> int:
+    ds = config.table("datasheet")
+    return int(ds["sweep_points"]) + int(ds["bandwidth_frequencies"][2]) + 2
+
+
 def _cmd_compare(args) -> int:
     from gyroctl.app.folders import output_folder, write_run_record
     from gyroctl.app.reports import comparison_markdown, write_comparison
@@ -452,6 +477,13 @@ def _build_parser() -> _Parser:
     _add_out(p, None)
     _add_json(p)
     p.set_defaults(handler=_cmd_compare)
+
+    p = sub.add_parser("rate", help="the rate sensor's datasheet (IEEE 1431/952): scale "
+                       "factor, bias, bandwidth, Allan deviation, ARW, bias instability")
+    _add_config(p)
+    _add_out(p, None)
+    _add_json(p)
+    p.set_defaults(handler=_cmd_rate)
 
     p = sub.add_parser("gain-map", help="feasible region over two gains ([lmi.map])")
     _add_config(p)

@@ -373,3 +373,88 @@ def write_comparison(comparison, folder: Path) -> list[Path]:
     md.write_text(comparison_markdown(comparison), encoding="utf-8")
     written.append(md)
     return written
+
+
+_DATASHEET_ROWS = (
+    ("scale factor", "scale_factor", None, "-"),
+    ("scale-factor nonlinearity", "scale_factor_nonlinearity_ppm", None, "ppm of FS"),
+    ("bias (zero-rate output)", "bias", "bias_deg_h", "deg/h"),
+    ("bandwidth (-3 dB)", "bandwidth", "bandwidth_hz", "Hz"),
+    ("angle random walk, simulated", "arw", "arw_deg_sqrt_h", "deg/sqrt(h)"),
+    ("angle random walk, predicted", "arw_predicted", "arw_predicted_deg_sqrt_h",
+     "deg/sqrt(h)"),
+    ("angle random walk, closed form", None, "arw_closed_form_deg_sqrt_h", "deg/sqrt(h)"),
+    ("bias instability", "bias_instability", "bias_instability_deg_h", "deg/h"),
+    ("rate random walk", "rate_random_walk", "rate_random_walk_deg_h_sqrt_h",
+     "deg/h/sqrt(h)"),
+)
+
+
+def datasheet_markdown(sheet) -> str:
+    """The Markdown datasheet of ``gyroctl rate``.
+
+    Parameters
+    ----------
+    sheet : gyroctl.studies.rate.Datasheet
+        The datasheet.
+
+    Returns
+    -------
+    str
+    """
+    v, st = sheet.values, sheet.settings
+    lines = [
+        f"# Rate-sensor datasheet: {sheet.kind}", "",
+        f"Output: `{sheet.output}`. IEEE Std 1431-2004 and 952-1997 terms. Noise record "
+        f"{st['record']:g} time units at zero rate"
+        + (f" ({st['record_s']:g} s)" if st["record_s"] else "")
+        + f", sampled every {st['output_step']:g}; disturbance `{st['disturbance_kind']}`; "
+        f"thermomechanical noise {'on' if st['thermomechanical'] else 'off'}.", "",
+        "| figure | dimensionless | physical | unit |",
+        "| --- | --- | --- | --- |",
+    ]
+    for label, key, phys, unit in _DATASHEET_ROWS:
+        lines.append(f"| {label} | {fmt(v[key], '.4g') if key else '-'} | "
+                     f"{fmt(v[phys], '.4g') if phys else '-'} | {unit} |")
+    lines += ["", "Sources:", ""]
+    for key in ("bandwidth_source", "arw_source", "bias_instability_source",
+                "rate_random_walk_source"):
+        lines.append(f"- `{key.removesuffix('_source')}`: {v[key]}")
+    return "\n".join(lines) + "\n"
+
+
+def write_datasheet(sheet, folder: Path) -> list[Path]:
+    """Write ``datasheet.json``, ``datasheet.md``, ``allan.csv`` and the figures.
+
+    Parameters
+    ----------
+    sheet : gyroctl.studies.rate.Datasheet
+        The datasheet.
+    folder : pathlib.Path
+        An existing folder (the temporary one of
+        :func:`gyroctl.app.folders.output_folder`).
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    from gyroctl import plotting as pl
+    from gyroctl.app.formats import save_figure, write_csv
+
+    folder = Path(folder)
+    w0 = sheet.values["bias_deg_h"] / sheet.values["bias"] if (
+        sheet.values["bias_deg_h"] is not None and sheet.values["bias"]) else None
+    taus, adev = sheet.allan["taus"], sheet.allan["adev"]
+    seconds = sheet.settings["record_s"] and sheet.settings["record_s"] / sheet.settings["record"]
+    columns = [taus, taus * seconds if seconds else np.full(taus.size, np.nan), adev,
+               adev * w0 if w0 else np.full(taus.size, np.nan)]
+    md = folder / "datasheet.md"
+    md.write_text(datasheet_markdown(sheet))
+    return [
+        write_json(folder / "datasheet.json", sheet.as_dict()), md,
+        write_csv(folder / "allan.csv", ["tau", "tau_s", "adev", "adev_deg_h"], columns),
+        save_figure(pl.plot_allan(sheet), folder / "allan.png"),
+        save_figure(pl.plot_scale_factor(sheet), folder / "scale_factor.png"),
+        save_figure(pl.plot_bandwidth(sheet), folder / "bandwidth.png"),
+        save_figure(pl.plot_rate_estimate(sheet), folder / "estimate.png"),
+    ]

@@ -237,6 +237,9 @@ TABLES = (
             Param("file", "", "str", "table: CSV file of rows t, omega_z (a header row is "
                   "allowed; relative to the config file), interpolated linearly, held "
                   "beyond its ends", ""),
+            Param("full_scale", 0.2, "float", "full scale of the rate sensor (gyroctl rate): "
+                  "the scale-factor sweep spans [-full_scale, full_scale], and the "
+                  "nonlinearity is in ppm of it", "-", check=positive),
         ),
     ),
     Table(
@@ -279,6 +282,32 @@ TABLES = (
                   check=positive, symbol="T_w"),
         ),
         switch=True,
+    ),
+    Table(
+        "datasheet",
+        "The rate sensor's datasheet (gyroctl rate), in IEEE Std 1431-2004 and 952 terms. "
+        "Times in time units (one is 1 ms for omega0 = 1000 rad/s).",
+        (
+            Param("record", 20_000.0, "float", "length of the noise record at zero rate "
+                  "(20 s of the paper's device), kept every output_step", "time units",
+                  check=positive),
+            Param("output_step", 1.0, "float", "sample time T0 of the rate record",
+                  "time units", check=positive),
+            Param("settle", 50.0, "float", "time each run settles before it is read",
+                  "time units", check=non_negative),
+            Param("sweep_points", 9, "int", "rates of the scale-factor sweep, evenly over "
+                  "[-full_scale, full_scale]", "", check=at_least(3)),
+            Param("sweep_time", 150.0, "float", "averaging time of each sweep point",
+                  "time units", check=positive),
+            Param("bandwidth_amplitude", 0.01, "float", "amplitude of the sinusoidal "
+                  "rates of the bandwidth sweep", "-", check=positive),
+            Param("bandwidth_frequencies", (0.03, 3.0, 8.0), "vector", "[min, max, count] "
+                  "of their angular frequencies (log-spaced; count an integer >= 2)",
+                  "rad per time unit", length=3),
+            Param("model_record", 2e7, "float", "length of the averaged model's record, "
+                  "for the bias instability and rate random walk (2e4 s of the paper's "
+                  "device)", "time units", check=positive),
+        ),
     ),
     Table(
         "simulation",
