@@ -38,14 +38,27 @@ class Progress:
         self._start = time.perf_counter()
         self._last = -float("inf")
 
-    def step(self, what: str = "", n: int = 1) -> None:
+    def start(self, total: float) -> None:
+        """Restart the count for a job of ``total`` steps (a study that knows its work).
+
+        Parameters
+        ----------
+        total : float
+            The job's size, in any unit the steps share (time units simulated, say).
+        """
+        self.total = max(float(total), 1e-300)
+        self.done = 0
+        self._start = time.perf_counter()
+        self._last = -float("inf")
+
+    def step(self, what: str = "", n: float = 1) -> None:
         """Count ``n`` steps done, and report when due.
 
         Parameters
         ----------
         what : str, optional
             The stage that finished (``"noise record"``).
-        n : int, optional
+        n : float, optional
             How many steps it was.
         """
         self.done = min(self.done + n, self.total)
@@ -58,6 +71,8 @@ class Progress:
         tail = f", about {left:.0f} s left" if self.done < self.total else ""
         stage = f" {what}" if what else ""
         stream = self.stream or sys.stderr
-        print(f"{self.label}:{stage} {self.done}/{self.total} "
+        count = (f"{self.done:g}/{self.total:g}" if float(self.total).is_integer()
+                 and float(self.done).is_integer() else "")
+        print(f"{self.label}:{stage} {count + ' ' if count else ''}"
               f"({100 * self.done / self.total:.0f} %, {elapsed:.1f} s{tail})",
               file=stream, flush=True)

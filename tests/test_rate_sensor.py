@@ -85,3 +85,22 @@ def test_adaptive_smc_datasheet_and_the_command(run_cli, tmp_path):
     proc = run_cli("rate", "--config", "bad.toml", "--out", "bad")
     assert proc.returncode == 2 and "datasheet.record" in proc.stderr
     assert not (tmp_path / "bad").exists()
+
+
+def test_progress_lines_are_throttled_and_end_at_100_percent():
+    import io
+
+    from gyroctl.progress import Progress
+
+    out = io.StringIO()
+    p = Progress("job", 4, stream=out, interval=3600.0)
+    for _ in range(4):
+        p.step("stage")
+    lines = out.getvalue().splitlines()
+    # The first step reports (nothing shown yet), the rest wait for the interval but
+    # for the last, which always shows.
+    assert lines[0].startswith("job: stage 1/4 (25 %") and len(lines) == 2
+    assert "4/4 (100 %" in lines[-1] and "left" not in lines[-1]
+    p.start(10.0)
+    p.step("half", 5.0)
+    assert "(50 %" in out.getvalue().splitlines()[-1]

@@ -347,7 +347,7 @@ def _cmd_rate(args) -> int:
 
     config = load_config(args.config)
     with output_folder(args.out, force=args.force) as tmp:
-        sheet = datasheet(config, progress=Progress("rate", _rate_steps(config)))
+        sheet = datasheet(config, progress=Progress("rate", 1))
         write_datasheet(sheet, tmp)
         write_run_record(tmp, config, "rate", controller=sheet.kind, output=sheet.output,
                          rate_wall_seconds=sheet.seconds)
@@ -357,11 +357,6 @@ def _cmd_rate(args) -> int:
         sys.stdout.write(datasheet_markdown(sheet))
         print(f"rate: datasheet in {args.out} ({sheet.seconds:.1f} s)")
     return ExitCode.OK
-
-
-def _rate_steps(config) -> int:
-    ds = config.table("datasheet")
-    return int(ds["sweep_points"]) + int(ds["bandwidth_frequencies"][2]) + 2
 
 
 def _cmd_compare(args) -> int:

@@ -148,7 +148,7 @@ def datasheet(config: Config | None = None, *, progress=None) -> Datasheet:
         device), ``[readout]``, and ``[disturbance]`` (``none`` unless the config gives
         a kind: the paper's 10 randn would swamp the sensor).
     progress : gyroctl.progress.Progress, optional
-        Counts the runs (``None``: silent).
+        Counts the simulated time (``None``: silent).
 
     Returns
     -------
@@ -209,9 +209,17 @@ def datasheet(config: Config | None = None, *, progress=None) -> Datasheet:
                                  f"{resp.message}")
         return resp
 
-    def tick(what):
+    # Progress in simulated time units (the averaged model counted as a tenth of its
+    # length: it is plain numpy).
+    periods = 2 * np.pi / frequencies
+    work = (rates.size * (settle + ds["sweep_time"]) + np.sum(settle + 3 * periods)
+            + settle + ds["record"] + ds["model_record"] / 1000)
+    if progress is not None:
+        progress.start(work)
+
+    def tick(what, units):
         if progress is not None:
-            progress.step(what)
+            progress.step(what, units)
 
     # 1. Scale factor, nonlinearity, bias: constant rates, no noise.
     outputs = []
@@ -224,7 +232,7 @@ def datasheet(config: Config | None = None, *, progress=None) -> Datasheet:
         name = _output_name(resp)
         late = resp.time >= settle
         outputs.append(float(np.mean(resp.signal(name)[late])))
-        tick("scale-factor sweep")
+        tick("scale-factor sweep", settle + ds["sweep_time"])
     outputs = np.array(outputs)
     slope, offset = np.polyfit(rates, outputs, 1)
     residual = outputs - (slope * rates + offset)
@@ -247,7 +255,7 @@ def datasheet(config: Config | None = None, *, progress=None) -> Datasheet:
         gains.append(float(np.hypot(coef[1], coef[2]) / ds["bandwidth_amplitude"]))
         if example is None:
             example = resp
-        tick("bandwidth sweep")
+        tick("bandwidth sweep", settle + 3.0 * period)
     gains = np.array(gains)
     bandwidth = None
     below = np.flatnonzero(gains < 1.0 / math.sqrt(2.0))
@@ -263,7 +271,7 @@ def datasheet(config: Config | None = None, *, progress=None) -> Datasheet:
     output = _output_name(resp)
     record = resp.signal(output)[resp.time >= settle]
     taus, adev = allan_deviation(record, t0)
-    tick("noise record")
+    tick("noise record", settle + ds["record"])
     # The white region: above the estimator's own averaging (the readout's window, a
     # few samples) and with at least 10 clusters.
     floor = max(4 * t0, 2 * readout.window if output == "omega_z_readout" else 4 * t0)
@@ -281,7 +289,7 @@ def datasheet(config: Config | None = None, *, progress=None) -> Datasheet:
                                       velocity_psd=0.0)
         model += flicker.stream(plant, t0, n_model).get(0, n_model)[:, 2]
     model_taus, model_adev = allan_deviation(model, t0)
-    tick("averaged model")
+    tick("averaged model", ds["model_record"] / 1000)
     k = int(np.argmin(model_adev))
     bias_instability = float(model_adev[k] / 0.664)
     at_end = k == model_adev.size - 1
