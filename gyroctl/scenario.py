@@ -15,6 +15,7 @@ from gyroctl.config import Config
 from gyroctl.errors import ParameterError
 from gyroctl.laws.design import ControllerDesign
 from gyroctl.parameters import DimensionlessParameters, as_dimensionless
+from gyroctl.noise import NoiseModel
 from gyroctl.readout import Readout
 from gyroctl.simulation import ClosedLoopResponse, SimulationSettings, simulate
 from gyroctl.sources import Disturbance, RateProfile, Reference
@@ -43,6 +44,8 @@ class Scenario:
         The true rate profile (constant: the plant's ``omega_z``).
     readout : Readout or None
         The rate readout, when ``[readout]`` is given.
+    noise : NoiseModel or None
+        The noise, when ``[noise]`` is given.
     """
 
     plant: DimensionlessParameters
@@ -52,6 +55,7 @@ class Scenario:
     settings: SimulationSettings
     rate: RateProfile = dataclasses.field(default_factory=RateProfile)
     readout: Readout | None = None
+    noise: NoiseModel | None = None
 
     @classmethod
     def from_config(cls, config: Config) -> Scenario:
@@ -90,7 +94,13 @@ class Scenario:
         except ParameterError as exc:
             raise config.error("disturbance", exc, "sample_time") from None
         readout = build("readout", Readout) if config.has("readout") else None
-        return cls(plant, design, reference, disturbance, settings, rate, readout)
+        noise = build("noise", NoiseModel) if config.has("noise") else None
+        if noise is not None and noise.thermomechanical_on(plant) \
+                and getattr(plant, "scales", None) is None:
+            raise config.error("noise", ParameterError(
+                "thermomechanical", True, "be false for a dimensionless gyroscope (the "
+                "Brownian force needs the physical scales)")) from None
+        return cls(plant, design, reference, disturbance, settings, rate, readout, noise)
 
     def replace(self, **changes) -> Scenario:
         """A copy with some fields changed.
@@ -126,7 +136,7 @@ class Scenario:
         return simulate(
             design or self.design, plant=self.plant, reference=self.reference,
             disturbance=self.disturbance, settings=self.settings, run=run, rate=self.rate,
-            readout=self.readout,
+            readout=self.readout, noise=self.noise,
             **setting_changes,
         )
 

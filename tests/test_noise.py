@@ -102,3 +102,21 @@ def test_measurement_noise_reaches_the_controller_only():
                      noise=NoiseModel(position_psd=1e-6, thermomechanical=False, seed=1))
     assert not np.array_equal(other.states, noisy.states)
     assert dataclasses.is_dataclass(NoiseModel())
+
+
+def test_noise_table_switches_noise_on_in_the_config(run_cli, tmp_path):
+    # [noise] present: the run is noisy (here by the Brownian force of the physical
+    # device); a dimensionless device cannot have it, and says so (exit 2).
+    (tmp_path / "n.toml").write_text('[disturbance]\nkind = "none"\n[noise]\n'
+                                     '[simulation]\nt_final = 1.0\ntransient = 0.5\n')
+    assert run_cli("simulate", "--config", "n.toml", "--out", "a").returncode == 0
+    (tmp_path / "q.toml").write_text('[disturbance]\nkind = "none"\n'
+                                     '[simulation]\nt_final = 1.0\ntransient = 0.5\n')
+    assert run_cli("simulate", "--config", "q.toml", "--out", "b").returncode == 0
+    noisy = (tmp_path / "a" / "trajectory.csv").read_text().splitlines()[5]
+    quiet = (tmp_path / "b" / "trajectory.csv").read_text().splitlines()[5]
+    assert noisy != quiet
+    (tmp_path / "d.toml").write_text("[gyroscope.dimensionless]\n[noise]\n"
+                                     "thermomechanical = true\n")
+    proc = run_cli("simulate", "--config", "d.toml", "--out", "c")
+    assert proc.returncode == 2 and "noise.thermomechanical" in proc.stderr
