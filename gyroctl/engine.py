@@ -52,6 +52,7 @@ STREAM_FIELDS = (
     ("steady", 1), ("e2", 2), ("e_peak", 2), ("u2_steady", 2), ("u_peak_steady", 2),
     ("u_variation", 2), ("prev_u", 2), ("t_first", 1), ("t_last", 1), ("gamma_error2", 2),
     ("s_peak", 2), ("s_seen", 2), ("s_last_outside", 2), ("quarter_seen", 1),
+    ("s_band", 2), ("s_band_seen", 2),
 )
 """The streamed accumulators of a run: name and width, in the order of the vector."""
 _OFF = {}
@@ -71,6 +72,7 @@ _TV, _PU, _T0, _T1, _DG2 = (_OFF[n] for n in ("u_variation", "prev_u", "t_first"
                                               "gamma_error2"))
 _SPK, _SSEEN, _SOUT, _QSEEN = (_OFF[n] for n in ("s_peak", "s_seen", "s_last_outside",
                                                  "quarter_seen"))
+_SBAND, _SBSEEN = _OFF["s_band"], _OFF["s_band_seen"]
 
 
 @helper
@@ -124,6 +126,9 @@ def _accumulate(acc, k, t, h, x, r, u, out, plant, rate, transient, sidx, gidx, 
             if math.isfinite(sv):
                 acc[_SSEEN + i] = 1.0
                 acc[_SPK + i] = max(acc[_SPK + i], abs(sv))
+                if t >= transient:
+                    acc[_SBSEEN + i] = 1.0
+                    acc[_SBAND + i] = max(acc[_SBAND + i], abs(sv))
             if not (abs(sv) <= tol):  # also NaN
                 acc[_SOUT + i] = k
 

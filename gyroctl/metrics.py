@@ -24,6 +24,8 @@ final time):
 * ``reaching_time``: the first time after which ``|S_i| <= surface_tolerance`` for the
   rest of the run (0 if always; ``None`` if never);
 * ``surface_peak``: ``max |S_i|`` over the whole run;
+* ``surface_band``: ``max |S_i|`` over ``t >= T0``, the quasi-sliding band (the
+  largest over both axes is ``max(surface_band)``);
 * ``dynamics_estimate_rms_error``: ``sqrt(mean((Gamma_i - Gamma_hat_i)^2))`` over
   ``t >= T0``, where ``Gamma_hat`` is an RBF estimate;
 * ``theta_drift``: ``max_m |theta_hat_im(T) - theta_hat_im(0.75 T)|`` (the quarter
@@ -41,7 +43,8 @@ __all__ = ["METRIC_KEYS", "compute_metrics"]
 METRIC_KEYS = (
     "rms_error", "max_error", "iae", "control_rms", "control_peak", "control_rms_steady",
     "control_peak_steady", "chattering_index",
-    "reaching_time", "surface_peak", "dynamics_estimate_rms_error", "theta_drift",
+    "reaching_time", "surface_peak", "surface_band", "dynamics_estimate_rms_error",
+    "theta_drift",
 )
 
 
@@ -122,6 +125,8 @@ def compute_metrics(
     if surface is not None and t.size >= 1 and np.isfinite(surface).any(axis=1).all():
         s = np.abs(np.asarray(surface, dtype=float))
         out["surface_peak"] = _pair(np.nanmax(s, axis=1))
+        if np.count_nonzero(steady) and np.isfinite(s[:, steady]).any(axis=1).all():
+            out["surface_band"] = _pair(np.nanmax(s[:, steady], axis=1))
         reach = []
         for axis in range(2):
             outside = np.flatnonzero(~(s[axis] <= surface_tolerance))

@@ -644,6 +644,8 @@ def _stream_metrics(raw: EngineRun, ctrl) -> dict:
     names = ctrl.output_names
     if "s[0]" in names and "s[1]" in names and st["s_seen"].all():
         out["surface_peak"] = pair(st["s_peak"])
+        if st["s_band_seen"].all():
+            out["surface_band"] = pair(st["s_band"])
         last = round(st["final_time"] / st["step"])
         reach = []
         for axis in range(2):

@@ -148,3 +148,14 @@ def test_a_stream_draws_the_samples_of_one_call(disturbance):
     np.testing.assert_array_equal(np.vstack([parts[0][:300], parts[1][:300], parts[2]]),
                                   full)
     np.testing.assert_array_equal(parts[1][0], parts[0][300])  # the overlap is the same
+
+
+def test_surface_band_is_the_peak_after_the_transient():
+    # By hand: |S| peaks at 5 before the transient and at 0.3 / 0.7 after it.
+    t = np.linspace(0.0, 2.0, 201)
+    s = np.vstack([np.where(t < 1.0, 5.0, 0.3 * np.sin(7 * t) ** 2),
+                   np.where(t < 1.0, 5.0, -0.7 * np.cos(3 * t) ** 2)])
+    zero = np.zeros((2, t.size))
+    m = compute_metrics(t, zero, zero, surface=s, transient=1.0)
+    expected = [np.abs(s[0, t >= 1.0]).max(), np.abs(s[1, t >= 1.0]).max()]
+    assert m["surface_band"] == expected and m["surface_peak"] == [5.0, 5.0]

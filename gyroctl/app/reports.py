@@ -29,6 +29,7 @@ _TABLE_ROWS = (
     ("chattering_index", "chattering index (TV of u per time unit)"),
     ("reaching_time", "reaching time (abs(S) <= 1 for good)"),
     ("surface_peak", "peak abs(S)"),
+    ("surface_band", "abs(S) after the transient (quasi-sliding band)"),
     ("dynamics_estimate_rms_error", "rms(Gamma - Gamma_hat)"),
     ("theta_drift", "theta_hat drift, last quarter"),
 )
@@ -320,10 +321,11 @@ def comparison_markdown(comparison) -> str:
         "runs and its 95 % Student-t interval; steady-state figures after the "
         "transient.", "",
         "| controller | engine | rms error | peak error (worst) | rms control | peak "
-        "control | chattering index | reaching time | disk margin | H-inf d->e | "
-        "rate readout rms (run 0) | rate estimate rms (run 0) | check-gains | diverged |",
+        "control | chattering index | reaching time | surface band | disk margin | "
+        "H-inf d->e | rate readout rms (run 0) | rate estimate rms (run 0) | check-gains "
+        "| diverged |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- "
-        "| --- |",
+        "| --- | --- |",
     ]
     for row in comparison.rows:
         lines.append(
@@ -331,6 +333,7 @@ def comparison_markdown(comparison) -> str:
             f"{fmt([row['max_error_x'], row['max_error_y']], '.3g')} | "
             f"{cell(row, 'control_rms_steady')} | {cell(row, 'control_peak_steady')} | "
             f"{cell(row, 'chattering_index')} | {cell(row, 'reaching_time')} | "
+            f"{cell(row, 'surface_band')} | "
             f"{fmt(row['disk_margin'], '.3g')} | {fmt(row['hinf_d_to_e'], '.3g')} | "
             f"{fmt(row['rate_readout_rms_error'], '.3g')} | "
             f"{fmt(row['rate_estimate_rms_error'], '.3g')} | "

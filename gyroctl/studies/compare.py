@@ -32,7 +32,7 @@ from gyroctl.scenario import Scenario
 __all__ = ["Comparison", "compare", "interval"]
 
 STATISTICS = ("rms_error", "control_rms_steady", "control_peak_steady",
-              "chattering_index", "reaching_time")
+              "chattering_index", "reaching_time", "surface_band")
 """Metrics summarised as a mean with a 95 % interval over the runs."""
 
 
