@@ -43,7 +43,7 @@ _KERNEL_SIGNATURE = types.void(
     LAW_TYPE, _A1, _A1, _A1, _A1, _A1, _A1, _A2, types.int64, types.int64, types.int64,
     types.float64, types.int64, types.int64, types.float64, types.int64, types.int64,
     types.int64, types.float64, _I1, _I1, types.float64, types.int64, _A1, _A2,
-    _A2, _A2, _A2, _A1, _A1, _A2, _A1, _A1, _A1, _I1,
+    _A2, _A2, _A2, _A1, _A1, _A2, _A1, _A1, _A1, types.int64, types.int64, _A1, _A1, _I1,
 )
 
 # The streamed metrics' accumulators (see STREAM_FIELDS): offsets into `acc`.
@@ -73,6 +73,17 @@ _TV, _PU, _T0, _T1, _DG2 = (_OFF[n] for n in ("u_variation", "prev_u", "t_first"
 _SPK, _SSEEN, _SOUT, _QSEEN = (_OFF[n] for n in ("s_peak", "s_seen", "s_last_outside",
                                                  "quarter_seen"))
 _SBAND, _SBSEEN = _OFF["s_band"], _OFF["s_band_seen"]
+
+
+@helper
+def _quantise(v, bits, full_scale):
+    """``v`` rounded to a ``bits``-bit converter over ``[-full_scale, full_scale]``
+    (mid-tread, saturating); ``bits <= 0`` leaves it."""
+    if bits <= 0.0:
+        return v
+    lsb = 2.0 * full_scale / 2.0**bits
+    q = round(v / lsb) * lsb
+    return max(-full_scale, min(full_scale, q))
 
 
 @helper
@@ -137,12 +148,17 @@ def _accumulate(acc, k, t, h, x, r, u, out, plant, rate, transient, sidx, gidx, 
 def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_stop, h,
                 n_steps, method, bound, out_step, state_step, quarter, transient, sidx, gidx,
                 tol, readout_width, nominal, ring, ylog, ulog, olog, rolog, tlog, xclog, xq,
-                acc, fstate, status):
+                acc, fstate, sample_every, delay, quant, hold, status):
     # One segment of a run, steps k_start .. k_stop - 1; x, xc, acc, ring, fstate and
     # status carry the run from segment to segment. dist holds the samples from
     # first_sample on. status: done, bad, kept rows, state rows, readout fill, slot,
-    # steps per sample.
+    # steps per sample. Sampled (sample_every > 0): the law runs every sample_every
+    # steps on the sampled, quantised state, its state by forward Euler at the sample
+    # time, and u is held (after `delay` samples); hold carries u, the pending u and the
+    # outputs between samples.
     nc = xc.size
+    sampled = sample_every > 0
+    ts = sample_every * h
     nout = olog.shape[1]
     steps_per_sample = status[6]
     xprev = np.empty(4)
@@ -189,7 +205,27 @@ def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_
                 for i in range(nc):
                     xct[i] = xc[i] + a * kc[s - 1, i]
             sinusoid_reference(t + a, ref, r)
-            if noisy:
+            if sampled:
+                if s == 0 and k % sample_every == 0:
+                    for i in range(4):
+                        ym[i] = x[i] + (dist[sample, 3 + i] if noisy else 0.0)
+                    for i in range(2):
+                        ym[i] = _quantise(ym[i], quant[0], quant[1])
+                    law(t, xc, ym, r, p, kc[0], u, out)
+                    for i in range(2):
+                        un = _quantise(u[i], quant[2], quant[3])
+                        if delay > 0:
+                            hold[i] = hold[2 + i]
+                            hold[2 + i] = un
+                        else:
+                            hold[i] = un
+                    for i in range(nout):
+                        hold[4 + i] = out[i]
+                u[0] = hold[0]
+                u[1] = hold[1]
+                for i in range(nout):
+                    out[i] = hold[4 + i]
+            elif noisy:
                 for i in range(4):
                     ym[i] = xt[i] + dist[sample, 3 + i]
                 law(t + a, xct, ym, r, p, kc[s], u, out)
@@ -240,13 +276,20 @@ def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_
             w = h / 6.0
             for i in range(4):
                 x[i] += w * (kx[0, i] + 2.0 * kx[1, i] + 2.0 * kx[2, i] + kx[3, i])
-            for i in range(nc):
-                xc[i] += w * (kc[0, i] + 2.0 * kc[1, i] + 2.0 * kc[2, i] + kc[3, i])
+            if not sampled:
+                for i in range(nc):
+                    xc[i] += w * (kc[0, i] + 2.0 * kc[1, i] + 2.0 * kc[2, i] + kc[3, i])
         else:
             for i in range(4):
                 x[i] += h * kx[0, i]
+            if not sampled:
+                for i in range(nc):
+                    xc[i] += h * kc[0, i]
+        if sampled and k % sample_every == 0:
+            # The controller's integrals and adaptive laws: forward Euler at the sample
+            # time.
             for i in range(nc):
-                xc[i] += h * kc[0, i]
+                xc[i] += ts * kc[0, i]
         if readout_width > 0:
             # The step's averaged Eq. (4) (gyroctl.readout): y = omega_z phi + d, with
             # the means the integrator applied (its stages' weighted mean), so that
@@ -306,7 +349,20 @@ def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_
     # The last point, from the state reached (outputs NaN after a divergence).
     t = done * h
     sinusoid_reference(t, ref, r)
-    if bad < 0:
+    if bad < 0 and sampled:
+        u[0] = hold[0]
+        u[1] = hold[1]
+        for i in range(nout):
+            out[i] = hold[4 + i]
+        if done % sample_every == 0:  # a sample instant: what the law would output
+            for i in range(4):
+                ym[i] = x[i]
+            for i in range(2):
+                ym[i] = _quantise(ym[i], quant[0], quant[1])
+            law(t, xc, ym, r, p, kc[0], u, out)
+            for i in range(2):
+                u[i] = hold[2 + i] if delay > 0 else _quantise(u[i], quant[2], quant[3])
+    elif bad < 0:
         law(t, xc, x, r, p, kc[0], u, out)
     else:
         u[0] = np.nan
@@ -414,6 +470,9 @@ def run_loop(
     readout_window: int = 0,
     readout_model: np.ndarray | None = None,
     noise=None,
+    sample_every: int = 0,
+    delay: int = 0,
+    quantisation=(0.0, 1.0, 0.0, 1.0),
 ) -> EngineRun:
     """Run one closed loop on the compiled engine.
 
@@ -473,6 +532,16 @@ def run_loop(
         Per-step noise (:meth:`gyroctl.noise.NoiseModel.stream`): a force added to the
         disturbance, a drift of the rate the Coriolis coupling sees, and noise on the
         state the law measures. The kept ``disturbance`` is then the total force.
+    sample_every : int
+        0: the law is continuous (evaluated at every stage). ``N > 0``: sampled data,
+        the law runs every ``N`` steps on the sampled state, its state advances by
+        forward Euler at ``T = N h``, and ``u`` is held (zero-order hold).
+    delay : int
+        Samples between the law's computation and its output (0 or 1; the first
+        held ``u`` is 0).
+    quantisation : sequence of 4 floats
+        ``[adc_bits, adc_full_scale, dac_bits, dac_full_scale]``: converters on the
+        measured positions and on ``u`` (bits 0: none).
 
     Returns
     -------
@@ -518,6 +587,8 @@ def run_loop(
     rate = np.ascontiguousarray(rate, dtype=float)
     model = plant if readout_model is None else np.ascontiguousarray(readout_model, float)
     ring = np.zeros((max(int(readout_window), 1), 2))
+    hold = np.zeros(4 + len(names))
+    quant = np.ascontiguousarray(quantisation, dtype=float)
     quarter = int(np.floor(0.75 * n_steps))
     x = np.array(x0, dtype=float)
     xc = xc0.copy()
@@ -544,7 +615,8 @@ def run_loop(
             float(step), int(n_steps), METHODS[method], float(bound), output_step,
             decimate, quarter, float(transient), index("s"), index("gamma_hat"),
             float(surface_tolerance), int(readout_window), model, ring, ylog, ulog, olog,
-            rolog, tlog, xclog, xq, acc, fstate, status,
+            rolog, tlog, xclog, xq, acc, fstate, int(sample_every), int(delay), quant, hold,
+            status,
         )
         rows_k = np.rint(tlog[row0:int(status[2])] / step).astype(np.int64)
         per = int(status[6])

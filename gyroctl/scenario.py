@@ -14,9 +14,10 @@ from dataclasses import dataclass
 from gyroctl.config import Config
 from gyroctl.errors import ParameterError
 from gyroctl.laws.design import ControllerDesign
-from gyroctl.parameters import DimensionlessParameters, as_dimensionless
 from gyroctl.noise import NoiseModel
+from gyroctl.parameters import DimensionlessParameters, as_dimensionless
 from gyroctl.readout import Readout
+from gyroctl.sampling import Sampling
 from gyroctl.simulation import ClosedLoopResponse, SimulationSettings, simulate
 from gyroctl.sources import Disturbance, RateProfile, Reference
 
@@ -46,6 +47,8 @@ class Scenario:
         The rate readout, when ``[readout]`` is given.
     noise : NoiseModel or None
         The noise, when ``[noise]`` is given.
+    sampling : Sampling or None
+        The sampled-data controller, when ``[sampling]`` is given.
     """
 
     plant: DimensionlessParameters
@@ -56,6 +59,7 @@ class Scenario:
     rate: RateProfile = dataclasses.field(default_factory=RateProfile)
     readout: Readout | None = None
     noise: NoiseModel | None = None
+    sampling: Sampling | None = None
 
     @classmethod
     def from_config(cls, config: Config) -> Scenario:
@@ -100,7 +104,14 @@ class Scenario:
             raise config.error("noise", ParameterError(
                 "thermomechanical", True, "be false for a dimensionless gyroscope (the "
                 "Brownian force needs the physical scales)")) from None
-        return cls(plant, design, reference, disturbance, settings, rate, readout, noise)
+        sampling = build("sampling", Sampling) if config.has("sampling") else None
+        if sampling is not None:
+            try:
+                sampling.steps(plant, settings.step)
+            except ParameterError as exc:
+                raise config.error("sampling", exc) from None
+        return cls(plant, design, reference, disturbance, settings, rate, readout, noise,
+                   sampling)
 
     def replace(self, **changes) -> Scenario:
         """A copy with some fields changed.
@@ -136,7 +147,7 @@ class Scenario:
         return simulate(
             design or self.design, plant=self.plant, reference=self.reference,
             disturbance=self.disturbance, settings=self.settings, run=run, rate=self.rate,
-            readout=self.readout, noise=self.noise,
+            readout=self.readout, noise=self.noise, sampling=self.sampling,
             **setting_changes,
         )
 

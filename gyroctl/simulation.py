@@ -44,6 +44,7 @@ from gyroctl.parameters import (
 )
 from gyroctl.plant import STATE_NAMES
 from gyroctl.readout import Readout, rate_readout
+from gyroctl.sampling import Sampling
 from gyroctl.sources import Disturbance, RateProfile, Reference
 from gyroctl.spec import SPEC, record
 from gyroctl.systems import (
@@ -62,6 +63,7 @@ __all__ = [
     "SimulationDiverged",
     "SimulationSettings",
     "python_control_run",
+    "python_control_sampled_run",
     "run_metrics",
     "simulate",
 ]
@@ -399,6 +401,161 @@ def python_control_run(controller, plant, x0, reference, samples, sps, settings,
     )
 
 
+def _quantise(v, bits, full_scale):
+    if bits <= 0:
+        return v
+    lsb = 2.0 * full_scale / 2.0**bits
+    return max(-full_scale, min(full_scale, round(v / lsb) * lsb))
+
+
+def python_control_sampled_run(controller, plant, x0, reference, samples, sps, settings,
+                               every, delay=0, quantisation=(0.0, 1.0, 0.0, 1.0), rate=None,
+                               drift=None):
+    """A sampled-data loop on python-control's systems: the plant's ``NonlinearIOSystem``
+    stepped by RK4 at the simulation step with ``u`` held, the controller's updated
+    every ``every`` steps (forward Euler at the sample time), python-control's pattern
+    for sampled-data loops.
+
+    Parameters
+    ----------
+    controller : Controller or gyroctl.systems.SystemController
+        The controller (its system: :func:`gyroctl.systems.controller_nlsys` or the
+        user's).
+    plant : DimensionlessParameters
+        The true plant.
+    x0 : numpy.ndarray
+        Initial plant state [-].
+    reference : Reference
+        The reference.
+    samples : numpy.ndarray
+        Disturbance samples, each held for ``sps`` steps.
+    sps : int
+        Steps per disturbance sample.
+    settings : SimulationSettings
+        Horizon, step, method (RK4 or Euler for the plant) and bound.
+    every : int
+        Steps per controller sample.
+    delay : int, optional
+        Samples of computation delay (0 or 1).
+    quantisation : sequence of 4 floats, optional
+        ``[adc_bits, adc_full_scale, dac_bits, dac_full_scale]``.
+    rate : numpy.ndarray, optional
+        The rate vector; default the plant's constant ``omega_z``.
+    drift : numpy.ndarray, optional
+        Per step, a drift added to the rate the plant sees.
+
+    Returns
+    -------
+    gyroctl.engine.EngineRun
+    """
+    from gyroctl.plant import gyroscope_nlsys
+    from gyroctl.systems import controller_nlsys
+
+    plant_sys = gyroscope_nlsys(plant, name="gyroscope")
+    if isinstance(controller, SystemController):
+        ctrl_sys = controller.system
+    else:
+        ctrl_sys = controller_nlsys(controller, name="controller")
+    labels = list(ctrl_sys.output_labels)
+    u_rows = [labels.index("u[0]"), labels.index("u[1]")]
+    o_rows = [labels.index(name) for name in controller.output_names]
+    inputs = list(ctrl_sys.input_labels)
+    rate = RateProfile().as_array(plant.omega_z) if rate is None else rate
+    n, h = settings.n_steps, settings.step
+    ts = every * h
+    adc_bits, adc_fs, dac_bits, dac_fs = quantisation
+    x = np.asarray(x0, dtype=float).copy()
+    xc = controller.initial_state.copy()
+    nc = xc.size
+    states = np.empty((n + 1, 4))
+    cstates = np.empty((n + 1, nc))
+    u_log = np.empty((n + 1, 2))
+    o_log = np.empty((n + 1, len(o_rows)))
+    u_applied = np.full((n + 1, 2), np.nan)
+    x_applied = np.full((n + 1, 4), np.nan)
+    u_hold, u_pending, o_hold = np.zeros(2), np.zeros(2), np.zeros(len(o_rows))
+    rk4 = settings.method == "rk4"
+    done, bad = n, -1
+
+    def sample(t, x, xc):
+        r = reference.evaluate(t)
+        y = x.copy()
+        y[0:2] = [_quantise(v, adc_bits, adc_fs) for v in y[0:2]]
+        signals = dict(zip(("q[0]", "q[1]", "dq[0]", "dq[1]"), y, strict=True))
+        signals.update(zip(REFERENCE_OUTPUTS, r, strict=True))
+        signals["omega_z"] = rate_at(t, rate)
+        uc = np.array([signals[name] for name in inputs])
+        out = np.asarray(ctrl_sys.output(t, xc, uc), dtype=float)
+        dxc = np.asarray(ctrl_sys.dynamics(t, xc, uc), dtype=float) if nc else np.zeros(0)
+        return out, dxc
+
+    def rhs(t, x, u, d, b):
+        return np.asarray(plant_sys.dynamics(t, x, [u[0], u[1], d[0], d[1],
+                                                    rate_at(t, rate) + b]), dtype=float)
+
+    for k in range(n):
+        t = k * h
+        d = samples[k // sps]
+        b = 0.0 if drift is None else drift[k]
+        states[k], cstates[k] = x, xc
+        if k % every == 0:
+            out, dxc = sample(t, x, xc)
+            un = np.array([_quantise(v, dac_bits, dac_fs) for v in out[u_rows]])
+            if delay:
+                u_hold, u_pending = u_pending, un
+            else:
+                u_hold = un
+            o_hold = out[o_rows]
+            xc = xc + ts * dxc
+        u_log[k], o_log[k] = u_hold, o_hold
+        k1 = rhs(t, x, u_hold, d, b)
+        if rk4:
+            x2 = x + h / 2 * k1
+            k2 = rhs(t + h / 2, x2, u_hold, d, b)
+            x3 = x + h / 2 * k2
+            k3 = rhs(t + h / 2, x3, u_hold, d, b)
+            x4 = x + h * k3
+            k4 = rhs(t + h, x4, u_hold, d, b)
+            x_applied[k] = (x + 2 * x2 + 2 * x3 + x4) / 6
+            x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        else:
+            x_applied[k] = x
+            x = x + h * k1
+        u_applied[k] = u_hold
+        over = np.flatnonzero(~(np.abs(x) <= settings.state_bound))
+        nonfinite = np.flatnonzero(~np.isfinite(xc))
+        if over.size or nonfinite.size:
+            bad = int(over[0]) if over.size else 4 + int(nonfinite[0])
+            done = k + 1
+            break
+    states[done], cstates[done] = x, xc
+    t_last = done * h
+    if bad < 0:
+        u_log[done], o_log[done] = u_hold, o_hold
+        if done % every == 0:
+            out, _ = sample(t_last, x, xc)
+            u_log[done] = (u_pending if delay else
+                           [_quantise(v, dac_bits, dac_fs) for v in out[u_rows]])
+            o_log[done] = out[o_rows]
+    else:
+        u_log[done], o_log[done] = np.nan, np.nan
+    divergence = None
+    if bad >= 0:
+        names = (*STATE_NAMES, *controller.state_names)
+        value = states[done, bad] if bad < 4 else cstates[done, bad - 4]
+        limit = f"the bound |x| <= {settings.state_bound:g}" if bad < 4 else "finite values"
+        divergence = f"diverged at t = {t_last:.6g}: {names[bad]} = {value:.6g} left {limit}"
+    steps = np.arange(done + 1)
+    return EngineRun(
+        t=steps * h, plant_states=states[: done + 1].T.copy(),
+        control=u_log[: done + 1].T.copy(), outputs=o_log[: done + 1].T.copy(),
+        controller_times=steps * h, controller_states=cstates[: done + 1].T.copy(),
+        disturbance=samples[np.minimum(steps // sps, samples.shape[0] - 1)].T.copy(),
+        diverged=bad >= 0, divergence=divergence,
+        applied_control=u_applied[: done + 1].T.copy(),
+        applied_state=x_applied[: done + 1].T.copy())
+
+
 def simulate(
     controller: Controller | ControllerDesign | str | None = None,
     *,
@@ -412,6 +569,7 @@ def simulate(
     rate: RateProfile | None = None,
     readout: Readout | None = None,
     noise: NoiseModel | None = None,
+    sampling: Sampling | None = None,
     **setting_changes,
 ) -> ClosedLoopResponse:
     """Simulate a closed loop with a fixed step; return every signal and the metrics.
@@ -456,6 +614,10 @@ def simulate(
         device), a flicker drift of the rate, measurement noise (fast engine only),
         drawn from run ``run``'s own stream. The signals ``d[0]``, ``d[1]`` are then
         the total force. Default: none.
+    sampling : Sampling, optional
+        A sampled-data controller (:mod:`gyroctl.sampling`): the law every ``T``, its
+        state by forward Euler at ``T``, ``u`` held, with the delay and converters; on
+        both engines. Default: continuous.
     **setting_changes
         Fields of :class:`SimulationSettings` to change (``t_final=5``, ``x0=...``).
 
@@ -519,6 +681,12 @@ def simulate(
             "larger output_step on the fast engine)")
     sps = settings.steps_per_sample(disturbance)
     n_samples = -(-settings.n_steps // sps) + 1
+    every = 0
+    if sampling is not None:
+        every = sampling.steps(true_plant, settings.step)
+        if blocks:
+            raise ParameterError("blocks", len(blocks), "be none in a sampled loop "
+                                 "(give the sensor's effect through [sampling] and [noise])")
     if noise is not None and noise.measures and settings.engine != "fast":
         raise ParameterError("noise.position_psd", noise.position_psd, "be 0 on the "
                              "python-control engine, and so must velocity_psd (measurement "
@@ -537,6 +705,8 @@ def simulate(
             readout_model=model,
             noise=None if noise is None else noise.stream(true_plant, settings.step,
                                                           settings.n_steps, run),
+            sample_every=every, delay=sampling.delay if sampling else 0,
+            quantisation=sampling.quantisation() if sampling else (0.0, 1.0, 0.0, 1.0),
         )
     else:
         samples = disturbance.samples(n_samples, run)
@@ -546,8 +716,14 @@ def simulate(
             extra = noise.stream(true_plant, settings.step, n, run).get(0, n + 1)
             samples = samples[np.arange(n + 1) // sps] + extra[:, 0:2]
             sps, drift = 1, extra[:, 2]
-        raw = python_control_run(ctrl, true_plant, x0, reference, samples, sps, settings,
-                                 blocks, rate_vec, applied=readout is not None, drift=drift)
+        if sampling is not None:
+            raw = python_control_sampled_run(
+                ctrl, true_plant, x0, reference, samples, sps, settings, every,
+                sampling.delay, sampling.quantisation(), rate_vec, drift)
+        else:
+            raw = python_control_run(ctrl, true_plant, x0, reference, samples, sps,
+                                     settings, blocks, rate_vec,
+                                     applied=readout is not None, drift=drift)
     return _response(raw, ctrl, true_plant, reference, settings, surface_tolerance,
                      rate_vec, readout)
 

@@ -284,6 +284,35 @@ TABLES = (
         switch=True,
     ),
     Table(
+        "sampling",
+        "Digital implementation: the controller runs at a fixed sample time on sampled "
+        "(and quantised) measurements, its integrals and adaptive laws by forward "
+        "Euler at the sample time, and holds u (zero-order hold). Its presence switches "
+        "sampling on; without it the loop is continuous.",
+        (
+            Param("sample_time", 1e-3, "float", "sample time T, a multiple of "
+                  "simulation.step (the default, one step, is a pure sample-and-hold)",
+                  "time units", check=positive, symbol="T"),
+            Param("sample_rate_hz", 0.0, "float", "the sample rate instead, when the "
+                  "physical scales are known (T = omega0 / rate); 0: use sample_time",
+                  "Hz", check=non_negative),
+            Param("delay", 0, "int", "computation delay: samples between the measurement "
+                  "and the output (0 or 1)", "", check=between(0, 1)),
+            Param("adc_bits", 0, "int", "ADC word length on the measured positions (0: "
+                  "none)", "", check=between(0, 32)),
+            Param("adc_full_scale", 2.0, "float", "ADC range [-full scale, full scale]",
+                  "q0", check=positive),
+            Param("dac_bits", 0, "int", "DAC word length on u (0: none)", "",
+                  check=between(0, 32)),
+            Param("dac_full_scale", 1000.0, "float", "DAC range [-full scale, full scale]",
+                  "force units", check=positive),
+            Param("tracking_target", 1e-3, "float", "gyroctl sample-sweep: the rms "
+                  "tracking error (worst axis) a sample time must meet", "q0",
+                  check=positive),
+        ),
+        switch=True,
+    ),
+    Table(
         "datasheet",
         "The rate sensor's datasheet (gyroctl rate), in IEEE Std 1431-2004 and 952 terms. "
         "Times in time units (one is 1 ms for omega0 = 1000 rad/s).",

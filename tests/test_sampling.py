@@ -1,0 +1,117 @@
+"""Sampled-data controllers: both engines, the hold and the delay, the converters,
+the O(T) quasi-sliding band, and the limit of a sample time equal to the step.
+
+Expected values: the engines against each other; the law evaluated here on the logged
+state (the delay); a converter's closed form; the order 1 of a sign-type law's band
+under sample-and-hold (Utkin, Guldner and Shi 1999, Ch. 9) and the figures measured
+for BPIDGSMC in the issue that asked for it (0.099, 0.214, 0.394, 0.981).
+"""
+
+import numpy as np
+import pytest
+
+from gyroctl import ParameterError
+from gyroctl.engine import _quantise
+from gyroctl.laws import ControllerDesign
+from gyroctl.readout import Readout
+from gyroctl.sampling import Sampling
+from gyroctl.simulation import simulate
+from gyroctl.sources import Disturbance
+from gyroctl.systems import controller_nlsys
+
+NONE = Disturbance(kind="none")
+
+
+@pytest.mark.parametrize("sampling", [
+    Sampling(sample_time=4e-3),
+    Sampling(sample_time=3e-3, delay=1, adc_bits=16, dac_bits=14)])
+def test_both_engines_agree_on_a_sampled_loop(sampling):
+    # The same multi-rate stepping in compiled code and on python-control's systems:
+    # the issue asks 1e-9 on a smooth law (measured: equal, bitwise).
+    design = ControllerDesign(kind="nbpidgsmc", boundary_layer=1.0)
+    kw = dict(sampling=sampling, t_final=0.6, transient=0.3, readout=Readout(window=0.2))
+    fast = simulate(design, **kw)
+    slow = simulate(design, engine="python-control", **kw)
+    np.testing.assert_allclose(fast.states[:4], slow.states[:4], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(fast.controller_states, slow.controller_states, rtol=0,
+                               atol=1e-9)
+    np.testing.assert_allclose(fast.signal("omega_z_readout"),
+                               slow.signal("omega_z_readout"), rtol=0, atol=1e-9)
+
+
+def test_the_hold_and_the_delay():
+    # LQR sampled every 5 steps with one sample of delay: the u held over sample j is
+    # the law's output at sample j - 1, evaluated here on the logged state.
+    design = ControllerDesign(kind="lqr")
+    resp = simulate(design, sampling=Sampling(sample_time=5e-3, delay=1), t_final=0.2,
+                    transient=0.1, disturbance=NONE)
+    law = controller_nlsys(design)
+    u = np.vstack([resp.signal("u[0]"), resp.signal("u[1]")])
+    ref = np.vstack([resp.signal(n) for n in ("qd[0]", "qd[1]", "dqd[0]", "dqd[1]",
+                                              "ddqd[0]", "ddqd[1]")])
+    for j in range(1, 30):
+        k_prev, k = 5 * (j - 1), 5 * j
+        inputs = np.concatenate([resp.states[:4, k_prev], ref[:, k_prev]])
+        expected = law.output(resp.time[k_prev], resp.controller_states[:, k_prev],
+                              inputs)[0:2]
+        for step in range(k, k + 5):  # held over the whole sample
+            np.testing.assert_allclose(u[:, step], expected, rtol=1e-12, atol=1e-9)
+    assert np.all(u[:, 0:5] == 0.0)  # nothing computed yet: u = 0 for the first sample
+
+
+def test_converters():
+    # Mid-tread, saturating: a 3-bit converter over [-1, 1] has steps of 0.25.
+    assert _quantise(0.3, 3.0, 1.0) == 0.25
+    assert _quantise(-0.13, 3.0, 1.0) == -0.25
+    assert _quantise(7.0, 3.0, 1.0) == 1.0
+    assert _quantise(0.3, 0.0, 1.0) == 0.3  # 0 bits: no converter
+    # A 10-bit ADC on the positions changes the run; 24 bits hardly does.
+    base = simulate("lqr", disturbance=NONE, t_final=1.0, transient=0.5,
+                    sampling=Sampling())
+    coarse = simulate("lqr", disturbance=NONE, t_final=1.0, transient=0.5,
+                      sampling=Sampling(adc_bits=10))
+    fine = simulate("lqr", disturbance=NONE, t_final=1.0, transient=0.5,
+                    sampling=Sampling(adc_bits=24))
+    d_coarse = np.abs(coarse.states[:2] - base.states[:2]).max()
+    d_fine = np.abs(fine.states[:2] - base.states[:2]).max()
+    assert d_coarse > 1e3 * d_fine > 0
+
+
+def test_the_band_of_hard_switching_grows_as_the_sample_time():
+    # BPIDGSMC, boundary_layer = 0, no disturbance: surface_band for holds of 1, 2, 4
+    # and 8 steps. Measured in the issue: 0.099, 0.214, 0.394, 0.981 (an order of
+    # about 1.1); here 0.103, 0.214, 0.441, 1.05. Theory: order 1.
+    bands = []
+    times = (1e-3, 2e-3, 4e-3, 8e-3)
+    for t_s in times:
+        resp = simulate("bpidgsmc", disturbance=NONE, t_final=20.0,
+                        sampling=Sampling(sample_time=t_s))
+        bands.append(max(resp.metrics["surface_band"]))
+    np.testing.assert_allclose(bands, [0.099, 0.214, 0.394, 0.981], rtol=0.15)
+    order = np.polyfit(np.log(times), np.log(bands), 1)[0]
+    assert 0.9 < order < 1.3
+
+
+def test_a_sample_time_of_one_step_approaches_the_continuous_loop():
+    # Sampling at the step replaces RK4's four law evaluations by one held value and
+    # the controller's RK4 by Euler: a first-order difference in h. Measured for LQR:
+    # 1.06e-3 at h = 1e-3 and half of it (ratio 2.00) at 5e-4.
+    design = ControllerDesign(kind="lqr")
+    diffs = []
+    for h in (1e-3, 5e-4):
+        kw = dict(disturbance=NONE, t_final=2.0, transient=1.0, step=h)
+        cont = simulate(design, **kw)
+        samp = simulate(design, sampling=Sampling(sample_time=h), **kw)
+        diffs.append(np.abs(cont.states[:2] - samp.states[:2]).max())
+    assert diffs[0] < 1.5e-3
+    assert 1.8 < diffs[0] / diffs[1] < 2.2
+
+
+def test_sampling_errors_are_named(run_cli, tmp_path):
+    with pytest.raises(ParameterError, match="sample_time"):
+        Sampling(sample_time=2.5e-3).steps(None, 1e-3)
+    with pytest.raises(ParameterError, match="delay"):
+        Sampling(delay=2)
+    (tmp_path / "s.toml").write_text("[sampling]\nsample_time = 4.5e-3\n")
+    proc = run_cli("simulate", "--config", "s.toml", "--out", "out")
+    assert proc.returncode == 2 and "sampling.sample_time" in proc.stderr
