@@ -712,3 +712,45 @@ def plot_rate_estimate(sheet, *, title: str | None = None):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return fig
+
+
+def plot_sample_sweep(sweep, *, title: str = "Sampled-data controllers"):
+    """``surface_band`` and the rms tracking error against the sample time (or rate).
+
+    Parameters
+    ----------
+    sweep : gyroctl.studies.sampling.SampleSweep
+        The sweep.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
+    rows = [r for r in sweep.rows if r["sweep"] == "sample_time"]
+    hz = all(r["sample_rate_hz"] is not None for r in rows)
+    for i, kind in enumerate(sweep.summary):
+        own = [r for r in rows if r["controller"] == kind and not r["diverged"]]
+        x = [r["sample_rate_hz"] if hz else r["sample_time"] for r in own]
+        order = sweep.summary[kind]["surface_band_order"]
+        band = [(xi, r["surface_band"]) for xi, r in zip(x, own, strict=True)
+                if r["surface_band"] is not None]
+        if band:
+            axes[0].loglog(*zip(*band, strict=True), "o-", color=_PALETTE[i % 7],
+                           label=f"{kind}" + (f" (order {order:.2f})" if order else ""))
+        axes[1].loglog(x, [r["rms_error"] for r in own], "o-", color=_PALETTE[i % 7],
+                       label=kind)
+    axes[1].axhline(sweep.target, color="k", lw=0.8, ls="--", label="tracking target")
+    for ax, ylabel in zip(axes, ("surface band max |S| after the transient [surface "
+                                 "units]", "rms tracking error, worst axis [q0]"),
+                          strict=True):
+        ax.set_xlabel("sample rate [Hz]" if hz else "sample time T [time units]")
+        ax.set_ylabel(ylabel)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(title)
+    return fig

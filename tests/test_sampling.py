@@ -115,3 +115,44 @@ def test_sampling_errors_are_named(run_cli, tmp_path):
     (tmp_path / "s.toml").write_text("[sampling]\nsample_time = 4.5e-3\n")
     proc = run_cli("simulate", "--config", "s.toml", "--out", "out")
     assert proc.returncode == 2 and "sampling.sample_time" in proc.stderr
+
+
+def test_sample_sweep_study_and_command(run_cli, tmp_path):
+    import json
+
+    from gyroctl.config import parse_config
+    from gyroctl.studies.sampling import sample_sweep
+
+    config = parse_config({"disturbance": {"kind": "none"},
+                           "sampling": {"tracking_target": 1e-4}}, kinds=("bpidgsmc",))
+    sweep = sample_sweep(config, ("bpidgsmc",), sample_times=(1e-3, 2e-3, 4e-3, 8e-3),
+                         adc_bits=(8,), delays=(1,))
+    times = [r for r in sweep.rows if r["sweep"] == "sample_time"]
+    # Each row is simulate's own figure for that sample time.
+    for r in times:
+        resp = simulate("bpidgsmc", disturbance=NONE,
+                        sampling=Sampling(sample_time=r["sample_time"],
+                                          tracking_target=1e-4))
+        assert r["surface_band"] == max(resp.metrics["surface_band"])
+        assert r["sample_rate_hz"] == pytest.approx(1000.0 / r["sample_time"])
+    s = sweep.summary["bpidgsmc"]
+    assert s["hard_switching"] and 0.9 < s["surface_band_order"] < 1.3
+    meets = [r["sample_time"] for r in times if r["rms_error"] <= 1e-4]
+    assert s["largest_sample_time"] == (max(meets) if meets else None)
+    assert [r["sweep"] for r in sweep.rows][-2:] == ["adc_bits", "delay"]
+
+    (tmp_path / "c.toml").write_text('[controller]\nkind = "bpidgsmc"\n'
+                                     '[simulation]\nt_final = 3.0\n')
+    proc = run_cli("sample-sweep", "--config", "c.toml", "--sample-times", "1e-3,2e-3",
+                   "--out", "out", "--json")
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads(proc.stdout)
+    assert len(report["runs"]) == 2
+    for name in ("sweep.csv", "sweep.json", "sweep.md", "sample_sweep.png",
+                 "run.json"):
+        assert (tmp_path / "out" / name).stat().st_size > 0
+    proc = run_cli("sample-sweep", "--sample-times", "1e-3,abc", "--out", "bad")
+    assert proc.returncode == 2 and "--sample-times" in proc.stderr
+    proc = run_cli("sample-sweep", "--sample-times", "1.5e-3", "--out", "bad")
+    assert proc.returncode == 2 and "sample_time" in proc.stderr
+    assert not (tmp_path / "bad").exists()

@@ -27,7 +27,7 @@ from collections.abc import Callable, Sequence
 from gyroctl._version import __version__
 from gyroctl.app.formats import dumps, fmt
 from gyroctl.config import Config, default_config_text, load_config
-from gyroctl.errors import ExitCode, GyroctlError
+from gyroctl.errors import ExitCode, GyroctlError, UserError
 from gyroctl.parameters import PhysicalParameters, as_dimensionless
 from gyroctl.plant import modal_analysis
 
@@ -359,6 +359,42 @@ def _cmd_rate(args) -> int:
     return ExitCode.OK
 
 
+def _numbers(text, name, cast=float):
+    """A comma-separated list of numbers from the command line (exit 2 if malformed)."""
+    if text is None:
+        return None
+    try:
+        return tuple(cast(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        raise UserError(f"--{name} = {text!r}: must be comma-separated numbers") from None
+
+
+def _cmd_sample_sweep(args) -> int:
+    from gyroctl.app.folders import output_folder, write_run_record
+    from gyroctl.app.reports import sweep_markdown, write_sweep
+    from gyroctl.progress import Progress
+    from gyroctl.studies.sampling import DEFAULT_TIMES, sample_sweep
+
+    kinds = tuple(k for k in args.kinds.split(",") if k) if args.kinds else None
+    config = load_config(args.config, kinds=kinds)
+    times = _numbers(args.sample_times, "sample-times") or DEFAULT_TIMES
+    bits = _numbers(args.adc_bits, "adc-bits", int) or ()
+    delays = _numbers(args.delays, "delays", int) or ()
+    with output_folder(args.out, force=args.force) as tmp:
+        sweep = sample_sweep(config, kinds, sample_times=times, adc_bits=bits,
+                             delays=delays, progress=Progress("sample-sweep", 1))
+        write_sweep(sweep, tmp)
+        write_run_record(tmp, config, "sample-sweep", sample_times=list(times),
+                         adc_bits=list(bits), delays=list(delays),
+                         sample_sweep_wall_seconds=sweep.seconds)
+    if args.json:
+        print(dumps(sweep.as_dict()))
+    else:
+        sys.stdout.write(sweep_markdown(sweep))
+        print(f"sample-sweep: {len(sweep.rows)} runs in {args.out} ({sweep.seconds:.1f} s)")
+    return ExitCode.OK
+
+
 def _cmd_compare(args) -> int:
     from gyroctl.app.folders import output_folder, write_run_record
     from gyroctl.app.reports import comparison_markdown, write_comparison
@@ -479,6 +515,21 @@ def _build_parser() -> _Parser:
     _add_out(p, None)
     _add_json(p)
     p.set_defaults(handler=_cmd_rate)
+
+    p = sub.add_parser("sample-sweep", help="sampled-data controllers over sample times, "
+                       "ADC bits and delays: rms error, chattering, surface band")
+    _add_config(p)
+    p.add_argument("--kinds", default=None, metavar="K1,K2,...",
+                   help="registered kinds (default: [controller] kind)")
+    p.add_argument("--sample-times", default=None, metavar="T1,T2,...",
+                   help="sample times, multiples of the step (default 1e-3,2e-3,4e-3,8e-3)")
+    p.add_argument("--adc-bits", default=None, metavar="B1,B2,...",
+                   help="ADC word lengths swept at [sampling] sample_time")
+    p.add_argument("--delays", default=None, metavar="0,1",
+                   help="computation delays swept at [sampling] sample_time")
+    _add_out(p, None)
+    _add_json(p)
+    p.set_defaults(handler=_cmd_sample_sweep)
 
     p = sub.add_parser("gain-map", help="feasible region over two gains ([lmi.map])")
     _add_config(p)

@@ -461,3 +461,65 @@ def write_datasheet(sheet, folder: Path) -> list[Path]:
         save_figure(pl.plot_bandwidth(sheet), folder / "bandwidth.png"),
         save_figure(pl.plot_rate_estimate(sheet), folder / "estimate.png"),
     ]
+
+
+def sweep_markdown(sweep) -> str:
+    """The Markdown table of ``gyroctl sample-sweep``.
+
+    Parameters
+    ----------
+    sweep : gyroctl.studies.sampling.SampleSweep
+        The sweep.
+
+    Returns
+    -------
+    str
+    """
+    lines = ["# Sampled-data controllers", "",
+             f"Tracking target (rms, worst axis): {fmt(sweep.target, '.3g')}.", "",
+             "| controller | sweep | sample time | sample rate [Hz] | ADC bits | delay | "
+             "rms error | chattering index | surface band | diverged |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in sweep.rows:
+        lines.append(
+            f"| {r['controller']} | {r['sweep']} | {fmt(r['sample_time'], '.3g')} | "
+            f"{fmt(r['sample_rate_hz'], '.4g')} | {r['adc_bits'] or '-'} | {r['delay']} | "
+            f"{fmt(r['rms_error'], '.3g')} | {fmt(r['chattering_index'], '.3g')} | "
+            f"{fmt(r['surface_band'], '.3g')} | {r['diverged']} |")
+    lines += ["", "| controller | order of surface band in T | hard switching | largest "
+              "sample time meeting the target | lowest sample rate [Hz] |",
+              "| --- | --- | --- | --- | --- |"]
+    for kind, s in sweep.summary.items():
+        lines.append(f"| {kind} | {fmt(s['surface_band_order'], '.3g')} | "
+                     f"{s['hard_switching']} | {fmt(s['largest_sample_time'], '.3g')} | "
+                     f"{fmt(s['lowest_sample_rate_hz'], '.4g')} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_sweep(sweep, folder: Path) -> list[Path]:
+    """Write ``sweep.csv``, ``sweep.json``, ``sweep.md`` and ``sample_sweep.png``.
+
+    Parameters
+    ----------
+    sweep : gyroctl.studies.sampling.SampleSweep
+        The sweep.
+    folder : pathlib.Path
+        An existing folder (the temporary one of
+        :func:`gyroctl.app.folders.output_folder`).
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    from gyroctl import plotting as pl
+    from gyroctl.app.formats import save_figure, write_table
+
+    folder = Path(folder)
+    header = list(sweep.rows[0])
+    md = folder / "sweep.md"
+    md.write_text(sweep_markdown(sweep))
+    return [
+        write_table(folder / "sweep.csv", header, ([r[k] for k in header] for r in sweep.rows)),
+        write_json(folder / "sweep.json", sweep.as_dict()), md,
+        save_figure(pl.plot_sample_sweep(sweep), folder / "sample_sweep.png"),
+    ]
