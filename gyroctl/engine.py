@@ -43,7 +43,8 @@ _KERNEL_SIGNATURE = types.void(
     LAW_TYPE, _A1, _A1, _A1, _A1, _A1, _A1, _A2, types.int64, types.int64, types.int64,
     types.float64, types.int64, types.int64, types.float64, types.int64, types.int64,
     types.int64, types.float64, _I1, _I1, types.float64, types.int64, _A1, _A2,
-    _A2, _A2, _A2, _A1, _A1, _A2, _A1, _A1, _A1, types.int64, types.int64, _A1, _A1, _I1,
+    _A2, _A2, _A2, _A1, _A1, _A2, _A1, _A1, _A1, types.int64, types.int64, _A1, _A1,
+    types.int64, _A1, _I1,
 )
 
 # The streamed metrics' accumulators (see STREAM_FIELDS): offsets into `acc`.
@@ -148,7 +149,7 @@ def _accumulate(acc, k, t, h, x, r, u, out, plant, rate, transient, sidx, gidx, 
 def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_stop, h,
                 n_steps, method, bound, out_step, state_step, quarter, transient, sidx, gidx,
                 tol, readout_width, nominal, ring, ylog, ulog, olog, rolog, tlog, xclog, xq,
-                acc, fstate, sample_every, delay, quant, hold, status):
+                acc, fstate, sample_every, delay, quant, hold, obs_mode, obs, status):
     # One segment of a run, steps k_start .. k_stop - 1; x, xc, acc, ring, fstate and
     # status carry the run from segment to segment. dist holds the samples from
     # first_sample on. status: done, bad, kept rows, state rows, readout fill, slot,
@@ -159,7 +160,11 @@ def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_
     nc = xc.size
     sampled = sample_every > 0
     ts = sample_every * h
+    # hold: u (2), pending u (2), outputs (nout), the observer's prediction x_bar (4),
+    # the differentiator's previous position (2) and velocity (2).
     nout = olog.shape[1]
+    xb = 4 + nout
+    xh = np.empty(4)
     steps_per_sample = status[6]
     xprev = np.empty(4)
     xt = np.empty(4)
@@ -211,6 +216,22 @@ def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_
                         ym[i] = x[i] + (dist[sample, 3 + i] if noisy else 0.0)
                     for i in range(2):
                         ym[i] = _quantise(ym[i], quant[0], quant[1])
+                    if obs_mode == 1:
+                        # Current estimator: x_hat = x_bar + M (y - C x_bar).
+                        e0 = ym[0] - hold[xb]
+                        e1 = ym[1] - hold[xb + 1]
+                        for i in range(4):
+                            xh[i] = hold[xb + i] + obs[24 + 2 * i] * e0 \
+                                + obs[25 + 2 * i] * e1
+                        ym[2] = xh[2]
+                        ym[3] = xh[3]
+                    elif obs_mode == 2:
+                        for i in range(2):
+                            v = hold[xb + 6 + i]
+                            v += obs[32] * ((ym[i] - hold[xb + 4 + i]) / ts - v)
+                            hold[xb + 6 + i] = v
+                            hold[xb + 4 + i] = ym[i]
+                            ym[2 + i] = v
                     law(t, xc, ym, r, p, kc[0], u, out)
                     for i in range(2):
                         un = _quantise(u[i], quant[2], quant[3])
@@ -221,6 +242,14 @@ def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_
                             hold[i] = un
                     for i in range(nout):
                         hold[4 + i] = out[i]
+                    if obs_mode == 1:
+                        # The prediction for the next sample: x_bar = Ad x_hat + Bd u,
+                        # with the u the hold applies over this sample.
+                        for i in range(4):
+                            acc_i = obs[16 + 2 * i] * hold[0] + obs[17 + 2 * i] * hold[1]
+                            for j in range(4):
+                                acc_i += obs[4 * i + j] * xh[j]
+                            hold[xb + i] = acc_i
                 u[0] = hold[0]
                 u[1] = hold[1]
                 for i in range(nout):
@@ -350,18 +379,11 @@ def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_
     t = done * h
     sinusoid_reference(t, ref, r)
     if bad < 0 and sampled:
+        # The control in force at the end: the held one.
         u[0] = hold[0]
         u[1] = hold[1]
         for i in range(nout):
             out[i] = hold[4 + i]
-        if done % sample_every == 0:  # a sample instant: what the law would output
-            for i in range(4):
-                ym[i] = x[i]
-            for i in range(2):
-                ym[i] = _quantise(ym[i], quant[0], quant[1])
-            law(t, xc, ym, r, p, kc[0], u, out)
-            for i in range(2):
-                u[i] = hold[2 + i] if delay > 0 else _quantise(u[i], quant[2], quant[3])
     elif bad < 0:
         law(t, xc, x, r, p, kc[0], u, out)
     else:
@@ -473,6 +495,7 @@ def run_loop(
     sample_every: int = 0,
     delay: int = 0,
     quantisation=(0.0, 1.0, 0.0, 1.0),
+    observer=None,
 ) -> EngineRun:
     """Run one closed loop on the compiled engine.
 
@@ -542,6 +565,9 @@ def run_loop(
     quantisation : sequence of 4 floats
         ``[adc_bits, adc_full_scale, dac_bits, dac_full_scale]``: converters on the
         measured positions and on ``u`` (bits 0: none).
+    observer : gyroctl.sampling.Observer, optional
+        With positions only: the law sees the measured positions and the observer's
+        velocities (:func:`gyroctl.sampling.observer_design`). Default: full state.
 
     Returns
     -------
@@ -587,8 +613,14 @@ def run_loop(
     rate = np.ascontiguousarray(rate, dtype=float)
     model = plant if readout_model is None else np.ascontiguousarray(readout_model, float)
     ring = np.zeros((max(int(readout_window), 1), 2))
-    hold = np.zeros(4 + len(names))
+    hold = np.zeros(4 + len(names) + 8)
+    # The observer starts from the measured positions at rest (its prediction), the
+    # differentiator from the initial positions.
+    hold[4 + len(names):4 + len(names) + 2] = np.asarray(x0, dtype=float)[0:2]
+    hold[4 + len(names) + 4:4 + len(names) + 6] = np.asarray(x0, dtype=float)[0:2]
     quant = np.ascontiguousarray(quantisation, dtype=float)
+    obs_mode = 0 if observer is None else observer.mode
+    obs = np.zeros(33) if observer is None else np.ascontiguousarray(observer.as_array())
     quarter = int(np.floor(0.75 * n_steps))
     x = np.array(x0, dtype=float)
     xc = xc0.copy()
@@ -616,7 +648,7 @@ def run_loop(
             decimate, quarter, float(transient), index("s"), index("gamma_hat"),
             float(surface_tolerance), int(readout_window), model, ring, ylog, ulog, olog,
             rolog, tlog, xclog, xq, acc, fstate, int(sample_every), int(delay), quant, hold,
-            status,
+            int(obs_mode), obs, status,
         )
         rows_k = np.rint(tlog[row0:int(status[2])] / step).astype(np.int64)
         per = int(status[6])

@@ -22,7 +22,7 @@ from __future__ import annotations
 from gyroctl.errors import ParameterError
 from gyroctl.spec import SPEC, record
 
-__all__ = ["Sampling"]
+__all__ = ["Observer", "Sampling", "observer_design"]
 
 
 @record(SPEC, "sampling")
@@ -100,3 +100,100 @@ class Sampling:
         """``(adc_bits, adc_full_scale, dac_bits, dac_full_scale)`` for the engine."""
         return (float(self.adc_bits), self.adc_full_scale, float(self.dac_bits),
                 self.dac_full_scale)
+
+
+class Observer:
+    """The observer of a position-only sampled controller, ready for the engines.
+
+    Made by :func:`observer_design`. ``mode`` 0: full-state measurement (no observer);
+    1: a current estimator ``x_hat = x_bar + M (y - C x_bar)``, ``x_bar+ = Ad x_hat +
+    Bd u`` (Kalman or Luenberger); 2: a filtered differentiator
+    ``v <- v + alpha ((y - y_prev) / T - v)``.
+
+    Parameters
+    ----------
+    mode : int
+        0, 1 or 2, as above.
+    ad, bd, gain : numpy.ndarray
+        ``Ad`` (4x4), ``Bd`` (4x2) of the zoh-discretised nominal model and the
+        current-form gain ``M`` (4x2) (zeros unless ``mode == 1``).
+    alpha : float
+        The differentiator's filter coefficient ``1 - exp(-w_f T)``.
+    """
+
+    def __init__(self, mode, ad, bd, gain, alpha):
+        import numpy as np
+
+        self.mode = int(mode)
+        self.ad, self.bd, self.gain = (np.asarray(a, dtype=float) for a in (ad, bd, gain))
+        self.alpha = float(alpha)
+
+    def as_array(self):
+        """``[Ad (16), Bd (8), M (8), alpha]``, row-major: the engine's vector."""
+        import numpy as np
+
+        return np.concatenate([self.ad.ravel(), self.bd.ravel(), self.gain.ravel(),
+                               [self.alpha]])
+
+
+def observer_design(sampling: Sampling, nominal, period: float) -> Observer:
+    """The observer that ``sampling`` asks for, on the nominal model at sample time T.
+
+    The continuous nominal model ``x = [q, q']``, ``x' = A x + B (u + d)``, ``y = C x =
+    q`` is discretised with a zero-order hold (``control.sample_system``). A Kalman
+    filter takes the steady-state covariance ``P`` of ``control.dlqe(Ad, Bd, C, Q, R)``
+    (the force disturbance entering like ``u``) and the current-form gain
+    ``M = P C^T (C P C^T + R)^-1``; a Luenberger observer places the poles of the
+    predictor ``Ad - L C`` at ``exp(s T)`` (``control.place``) and takes ``M = Ad^-1 L``.
+
+    Parameters
+    ----------
+    sampling : Sampling
+        The measurement, the observer and its keys.
+    nominal : DimensionlessParameters
+        The controller's nominal model.
+    period : float
+        The sample time ``T`` [time units].
+
+    Returns
+    -------
+    Observer
+
+    Raises
+    ------
+    ParameterError
+        When the Luenberger poles cannot be placed (``control.place`` refuses them).
+    """
+    import math
+
+    import numpy as np
+
+    zeros = (np.zeros((4, 4)), np.zeros((4, 2)), np.zeros((4, 2)))
+    if sampling.measurement == "full":
+        return Observer(0, *zeros, 0.0)
+    if sampling.observer == "differentiator":
+        return Observer(2, *zeros, 1.0 - math.exp(-sampling.differentiator_bandwidth
+                                                  * period))
+    import control
+
+    a = np.block([[np.zeros((2, 2)), np.eye(2)],
+                  [-nominal.stiffness, -nominal.damping_coriolis()]])
+    b = np.vstack([np.zeros((2, 2)), np.eye(2)])
+    c = np.hstack([np.eye(2), np.zeros((2, 2))])
+    disc = control.sample_system(control.ss(a, b, c, np.zeros((2, 2))), period,
+                                 method="zoh")
+    ad, bd = np.asarray(disc.A), np.asarray(disc.B)
+    if sampling.observer == "kalman":
+        q_force, r_pos = sampling.kalman_weights
+        _, p, _ = control.dlqe(ad, bd, c, q_force * np.eye(2), r_pos * np.eye(2))
+        p = np.asarray(p)
+        gain = p @ c.T @ np.linalg.inv(c @ p @ c.T + r_pos * np.eye(2))
+    else:
+        poles = np.exp(np.asarray(sampling.observer_poles) * period)
+        try:
+            predictor = np.asarray(control.place(ad.T, c.T, poles)).T
+        except Exception as exc:  # control.place's own refusal, named
+            raise ParameterError("observer_poles", sampling.observer_poles,
+                                 f"be placeable ({exc})") from None
+        gain = np.linalg.solve(ad, predictor)
+    return Observer(1, ad, bd, gain, 0.0)

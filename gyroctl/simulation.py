@@ -44,7 +44,7 @@ from gyroctl.parameters import (
 )
 from gyroctl.plant import STATE_NAMES
 from gyroctl.readout import Readout, rate_readout
-from gyroctl.sampling import Sampling
+from gyroctl.sampling import Sampling, observer_design
 from gyroctl.sources import Disturbance, RateProfile, Reference
 from gyroctl.spec import SPEC, record
 from gyroctl.systems import (
@@ -410,7 +410,7 @@ def _quantise(v, bits, full_scale):
 
 def python_control_sampled_run(controller, plant, x0, reference, samples, sps, settings,
                                every, delay=0, quantisation=(0.0, 1.0, 0.0, 1.0), rate=None,
-                               drift=None):
+                               drift=None, observer=None):
     """A sampled-data loop on python-control's systems: the plant's ``NonlinearIOSystem``
     stepped by RK4 at the simulation step with ``u`` held, the controller's updated
     every ``every`` steps (forward Euler at the sample time), python-control's pattern
@@ -443,6 +443,8 @@ def python_control_sampled_run(controller, plant, x0, reference, samples, sps, s
         The rate vector; default the plant's constant ``omega_z``.
     drift : numpy.ndarray, optional
         Per step, a drift added to the rate the plant sees.
+    observer : gyroctl.sampling.Observer, optional
+        With positions only, the observer of the velocities.
 
     Returns
     -------
@@ -477,10 +479,27 @@ def python_control_sampled_run(controller, plant, x0, reference, samples, sps, s
     rk4 = settings.method == "rk4"
     done, bad = n, -1
 
-    def sample(t, x, xc):
-        r = reference.evaluate(t)
+    mode = 0 if observer is None else observer.mode
+    x_bar = np.r_[np.asarray(x0, float)[0:2], 0.0, 0.0]  # the observer's prediction
+    y_prev, v_hat = np.asarray(x0, float)[0:2].copy(), np.zeros(2)
+    x_hat = np.zeros(4)
+
+    def measure(x):
+        nonlocal v_hat, y_prev, x_hat
         y = x.copy()
         y[0:2] = [_quantise(v, adc_bits, adc_fs) for v in y[0:2]]
+        if mode == 1:
+            x_hat = x_bar + observer.gain @ (y[0:2] - x_bar[0:2])
+            y[2:4] = x_hat[2:4]
+        elif mode == 2:
+            v_hat = v_hat + observer.alpha * ((y[0:2] - y_prev) / ts - v_hat)
+            y_prev = y[0:2].copy()
+            y[2:4] = v_hat
+        return y
+
+    def sample(t, x, xc):
+        r = reference.evaluate(t)
+        y = measure(x)
         signals = dict(zip(("q[0]", "q[1]", "dq[0]", "dq[1]"), y, strict=True))
         signals.update(zip(REFERENCE_OUTPUTS, r, strict=True))
         signals["omega_z"] = rate_at(t, rate)
@@ -507,6 +526,8 @@ def python_control_sampled_run(controller, plant, x0, reference, samples, sps, s
                 u_hold = un
             o_hold = out[o_rows]
             xc = xc + ts * dxc
+            if mode == 1:
+                x_bar = observer.ad @ x_hat + observer.bd @ u_hold
         u_log[k], o_log[k] = u_hold, o_hold
         k1 = rhs(t, x, u_hold, d, b)
         if rk4:
@@ -531,12 +552,7 @@ def python_control_sampled_run(controller, plant, x0, reference, samples, sps, s
     states[done], cstates[done] = x, xc
     t_last = done * h
     if bad < 0:
-        u_log[done], o_log[done] = u_hold, o_hold
-        if done % every == 0:
-            out, _ = sample(t_last, x, xc)
-            u_log[done] = (u_pending if delay else
-                           [_quantise(v, dac_bits, dac_fs) for v in out[u_rows]])
-            o_log[done] = out[o_rows]
+        u_log[done], o_log[done] = u_hold, o_hold  # the control in force at the end
     else:
         u_log[done], o_log[done] = np.nan, np.nan
     divergence = None
@@ -681,9 +697,12 @@ def simulate(
             "larger output_step on the fast engine)")
     sps = settings.steps_per_sample(disturbance)
     n_samples = -(-settings.n_steps // sps) + 1
-    every = 0
+    every, observer = 0, None
     if sampling is not None:
         every = sampling.steps(true_plant, settings.step)
+        design_ = getattr(ctrl, "design", None)
+        nominal_ = design_.nominal(true_plant) if design_ is not None else true_plant
+        observer = observer_design(sampling, nominal_, sampling.period(true_plant))
         if blocks:
             raise ParameterError("blocks", len(blocks), "be none in a sampled loop "
                                  "(give the sensor's effect through [sampling] and [noise])")
@@ -707,6 +726,7 @@ def simulate(
                                                           settings.n_steps, run),
             sample_every=every, delay=sampling.delay if sampling else 0,
             quantisation=sampling.quantisation() if sampling else (0.0, 1.0, 0.0, 1.0),
+            observer=observer,
         )
     else:
         samples = disturbance.samples(n_samples, run)
@@ -719,7 +739,7 @@ def simulate(
         if sampling is not None:
             raw = python_control_sampled_run(
                 ctrl, true_plant, x0, reference, samples, sps, settings, every,
-                sampling.delay, sampling.quantisation(), rate_vec, drift)
+                sampling.delay, sampling.quantisation(), rate_vec, drift, observer)
         else:
             raw = python_control_run(ctrl, true_plant, x0, reference, samples, sps,
                                      settings, blocks, rate_vec,

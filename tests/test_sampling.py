@@ -156,3 +156,60 @@ def test_sample_sweep_study_and_command(run_cli, tmp_path):
     proc = run_cli("sample-sweep", "--sample-times", "1.5e-3", "--out", "bad")
     assert proc.returncode == 2 and "sample_time" in proc.stderr
     assert not (tmp_path / "bad").exists()
+
+
+def test_observers_are_the_textbook_gains():
+    import scipy.linalg
+
+    from gyroctl import PAPER_DIMENSIONLESS as P
+    from gyroctl.sampling import observer_design
+
+    c = np.hstack([np.eye(2), np.zeros((2, 2))])
+    t_s = 2e-3
+    # Kalman: P from scipy's discrete Riccati solver (independent of control.dlqe);
+    # the current-form gain M = P C^T (C P C^T + R)^-1.
+    kal = observer_design(Sampling(measurement="position"), P, t_s)
+    q, r = Sampling().kalman_weights
+    p = scipy.linalg.solve_discrete_are(kal.ad.T, c.T, q * kal.bd @ kal.bd.T,
+                                        r * np.eye(2))
+    np.testing.assert_allclose(kal.gain, p @ c.T @ np.linalg.inv(c @ p @ c.T + r * np.eye(2)),
+                               rtol=1e-6, atol=1e-12)
+    # The zoh model: Ad = expm(A T) (closed form of the zero-order hold).
+    a = np.block([[np.zeros((2, 2)), np.eye(2)], [-P.stiffness, -P.damping_coriolis()]])
+    np.testing.assert_allclose(kal.ad, scipy.linalg.expm(a * t_s), rtol=1e-12, atol=1e-14)
+    # Luenberger: the predictor's poles Ad - Ad M C are exp(s T).
+    smp = Sampling(measurement="position", observer="luenberger")
+    lue = observer_design(smp, P, t_s)
+    poles = np.linalg.eigvals(lue.ad - lue.ad @ lue.gain @ c)
+    np.testing.assert_allclose(np.sort(poles.real), np.sort(np.exp(np.array(
+        smp.observer_poles) * t_s)), rtol=1e-9)
+    # Differentiator: alpha = 1 - exp(-w_f T).
+    dif = observer_design(Sampling(measurement="position", observer="differentiator"), P, t_s)
+    assert dif.alpha == pytest.approx(1 - np.exp(-300.0 * t_s), rel=1e-15)
+    assert observer_design(Sampling(), P, t_s).mode == 0
+
+
+@pytest.mark.parametrize("observer", ["kalman", "luenberger", "differentiator"])
+def test_position_only_loops_on_both_engines(observer):
+    smp = Sampling(sample_time=2e-3, measurement="position", observer=observer,
+                   adc_bits=16, delay=1)
+    design = ControllerDesign(kind="nbpidgsmc", boundary_layer=1.0)
+    fast = simulate(design, sampling=smp, t_final=0.6, transient=0.3)
+    slow = simulate(design, sampling=smp, t_final=0.6, transient=0.3,
+                    engine="python-control")
+    # The same gain and arithmetic: measured 8e-14.
+    np.testing.assert_allclose(fast.states[:4], slow.states[:4], rtol=0, atol=1e-9)
+
+
+def test_an_observer_tracks_about_as_well_as_the_full_state():
+    # BPIDGSMC sampled every 2 steps, no disturbance: with positions only and a Kalman
+    # filter the rms error is within 10 % of the full-state one (measured 0.96);
+    # a filtered differentiator is worse (measured 9.5 times).
+    full = simulate("bpidgsmc", disturbance=NONE, sampling=Sampling(sample_time=2e-3))
+    kal = simulate("bpidgsmc", disturbance=NONE, sampling=Sampling(
+        sample_time=2e-3, measurement="position"))
+    dif = simulate("bpidgsmc", disturbance=NONE, sampling=Sampling(
+        sample_time=2e-3, measurement="position", observer="differentiator"))
+    ratio = max(kal.metrics["rms_error"]) / max(full.metrics["rms_error"])
+    assert 0.9 < ratio < 1.1
+    assert max(dif.metrics["rms_error"]) > 3 * max(kal.metrics["rms_error"])

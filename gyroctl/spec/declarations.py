@@ -306,6 +306,22 @@ TABLES = (
                   check=between(0, 32)),
             Param("dac_full_scale", 1000.0, "float", "DAC range [-full scale, full scale]",
                   "force units", check=positive),
+            Param("measurement", "full", "str", "what the controller measures: the full "
+                  "state, or the positions only (the velocities then come from the "
+                  "observer)", "", choices=("full", "position")),
+            Param("observer", "kalman", "str", "with positions only: a steady-state "
+                  "Kalman filter (control.dlqe), a Luenberger observer (control.place), "
+                  "both on the zoh-discretised nominal model, or a filtered "
+                  "differentiator", "", choices=("kalman", "luenberger", "differentiator")),
+            Param("kalman_weights", (100.0, 1e-8), "vector", "Kalman: variances per "
+                  "sample of the force disturbance (the paper's 10 randn: 100) and of "
+                  "the position measurement", "-", length=2, check=positive),
+            Param("observer_poles", (-200.0, -220.0, -240.0, -260.0), "vector",
+                  "Luenberger: continuous-equivalent poles s of the estimation error "
+                  "(placed at z = exp(s T))", "rad per time unit", length=4,
+                  check=lambda v: None if v < 0 else "be negative"),
+            Param("differentiator_bandwidth", 300.0, "float", "differentiator: bandwidth "
+                  "of its first-order filter", "rad per time unit", check=positive),
             Param("tracking_target", 1e-3, "float", "gyroctl sample-sweep: the rms "
                   "tracking error (worst axis) a sample time must meet", "q0",
                   check=positive),
