@@ -174,3 +174,27 @@ def test_analyze_refuses_an_unknown_kind(run_cli, tmp_path):
     # Exit 2 (usage/config error), naming the kind; nothing written.
     assert proc.returncode == 2 and '"foo"' in proc.stderr and "Traceback" not in proc.stderr
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.slow
+def test_analyze_reports_the_sampled_loops_beside_the_continuous(run_cli, tmp_path):
+    from gyroctl import ControllerDesign
+    from gyroctl.analysis.sampled import analyze_sampled_loop, sampled_loop
+    from gyroctl.sampling import Sampling
+
+    cfg = tmp_path / "fast.toml"
+    cfg.write_text(FAST + "\n[sampling]\nsample_time = 4e-3\ndelay = 1\n")
+    proc = run_cli("analyze", "--config", str(cfg), "--kinds", "lqr", "--out", "out",
+                   "--json")
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads(proc.stdout, parse_constant=_reject)
+    direct = analyze_sampled_loop(sampled_loop(ControllerDesign(kind="lqr"),
+                                               Sampling(sample_time=4e-3, delay=1)))
+    assert report["sampled"]["lqr"]["disk_margin"] == pytest.approx(direct["disk_margin"],
+                                                                     rel=1e-9)
+    assert report["sampled"]["lqr"]["disk_margin"] < report["loops"]["lqr"]["disk_margin"]
+    # Without [sampling], no sampled loops.
+    cfg.write_text(FAST)
+    proc = run_cli("analyze", "--config", str(cfg), "--kinds", "lqr", "--out", "o2",
+                   "--json")
+    assert json.loads(proc.stdout)["sampled"] is None

@@ -213,3 +213,57 @@ def test_an_observer_tracks_about_as_well_as_the_full_state():
     ratio = max(kal.metrics["rms_error"]) / max(full.metrics["rms_error"])
     assert 0.9 < ratio < 1.1
     assert max(dif.metrics["rms_error"]) > 3 * max(kal.metrics["rms_error"])
+
+
+@pytest.mark.parametrize("sampling", [
+    Sampling(sample_time=5e-3), Sampling(sample_time=5e-3, delay=1),
+    Sampling(sample_time=5e-3, measurement="position"),
+    Sampling(sample_time=5e-3, measurement="position", observer="differentiator",
+             delay=1)])
+def test_the_linear_sampled_loop_is_the_engines_loop(sampling):
+    # LQR is linear and its feedforward vanishes on a zero reference: the engine's
+    # sampled run from x0 is the discrete closed loop's free response, to RK4's
+    # accuracy against the exact zoh (measured 9e-11 on 0.1).
+    from gyroctl.analysis.sampled import sampled_loop
+    from gyroctl.sources import Reference
+
+    design = ControllerDesign(kind="lqr")
+    x0 = np.array([0.1, -0.05, 0.0, 0.0])
+    loop = sampled_loop(design, sampling)
+    resp = simulate(design, reference=Reference(amplitude=(0.0, 0.0)), disturbance=NONE,
+                    sampling=sampling, x0=tuple(x0), t_final=0.5, transient=0.2)
+    z = np.zeros(loop.closed_loop.A.shape[0])
+    z[0:4] = x0
+    if sampling.measurement == "position":  # the estimator's initial state
+        z[4:6] = x0[0:2] if sampling.observer == "kalman" else 0.0
+        if sampling.observer == "differentiator":
+            z[6:8] = x0[0:2]
+    free = [z[0:2].copy()]
+    for _ in range(100):
+        z = loop.closed_loop.A @ z
+        free.append(z[0:2].copy())
+    np.testing.assert_allclose(np.array(free).T, resp.states[0:2, ::5][:, :101], rtol=0,
+                               atol=1e-9)
+
+
+def test_sampled_margins_approach_the_continuous_ones():
+    from gyroctl.analysis import analyze_loop, linear_loop
+    from gyroctl.analysis.sampled import analyze_sampled_loop, sampled_loop
+
+    design = ControllerDesign(kind="bpidgsmc", boundary_layer=1.0)
+    continuous = analyze_loop(linear_loop(design)).disk.alpha
+    margins = [analyze_sampled_loop(sampled_loop(design, Sampling(sample_time=t)))
+               ["disk_margin"] for t in (1e-4, 1e-3, 4e-3)]
+    # T -> 0: within 0.5 % at 1e-4 (measured 0.3 %); the hold costs margin as T grows.
+    assert margins[0] == pytest.approx(continuous, rel=5e-3)
+    assert margins[0] > margins[1] > margins[2]
+    # A sample of delay costs more; an observer (an LQG loop) costs some.
+    delayed = analyze_sampled_loop(sampled_loop(design, Sampling(sample_time=4e-3, delay=1)))
+    assert delayed["disk_margin"] < 0.5 * margins[2]
+    observed = analyze_sampled_loop(sampled_loop(design, Sampling(
+        sample_time=1e-3, measurement="position")))
+    assert observed["disk_margin"] < margins[1]
+    # Forward Euler of PID's derivative filter (pole -500) at T = 4e-3 sits on the
+    # unit circle, |1 - 500 T| = 1: not stable.
+    pid = analyze_sampled_loop(sampled_loop("pid", Sampling(sample_time=4e-3)))
+    assert not pid["stable"] and pid["disk_margin"] is None

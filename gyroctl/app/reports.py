@@ -285,6 +285,13 @@ def summary_lines(analysis: Analysis) -> list[str]:
             f"{num(d['disk_margin'])} ({num(d['disk_gain_margin_db'], '.3g')} dB, "
             f"{num(d['disk_phase_margin_deg'], '.3g')} deg), |e/d|inf "
             f"{num(d['hinf_d_to_e'])}")
+    for kind, d in (analysis.sampled or {}).items():
+        lines.append(
+            f"  {kind:<11} sampled (T = {d['sample_time']:g}): stable: "
+            f"{str(d['stable']).lower():<5} disk margin {num(d['disk_margin'])} "
+            f"({num(d['disk_gain_margin_db'], '.3g')} dB, "
+            f"{num(d['disk_phase_margin_deg'], '.3g')} deg), max |z| "
+            f"{num(d['max_pole_magnitude'], '.6g')}")
     u = analysis.uncertainty
     w = u.worst_case()
     lines.append(f"uncertainty: {u.count} plants, robustly stable (sampled): "

@@ -9,7 +9,9 @@
 * for each chosen kind (by default BPIDGSMC, NBPIDGSMC and NBPIDGSMFC; the baselines
   on request) with the configured gains, the linearised loop's poles, margins and
   norms (:func:`gyroctl.analysis.analyze_loop`);
-* the loops over the uncertain box (:func:`gyroctl.analysis.uncertainty.evaluate_uncertainty`).
+* the loops over the uncertain box (:func:`gyroctl.analysis.uncertainty.evaluate_uncertainty`);
+* with ``[sampling]``, each loop as a sampled-data loop (:mod:`gyroctl.analysis.sampled`):
+  its stability and disk margin beside the continuous ones.
 
 :func:`write_analysis` writes the figures, ``analysis.json`` and ``samples.csv``.
 An unstable loop is a finding (``stable: false``, ``null`` margins), not an error.
@@ -136,6 +138,9 @@ class Analysis:
         The loops over the box.
     seconds : float
         Wall time of the computation [s].
+    sampled : dict or None
+        Kind -> :func:`gyroctl.analysis.sampled.analyze_sampled_loop` of the sampled
+        loop, when ``[sampling]`` is given (beside the continuous ``loops``).
     """
 
     settings: AnalysisSettings
@@ -143,6 +148,7 @@ class Analysis:
     loops: dict[str, LoopAnalysis]
     uncertainty: UncertaintyResult
     seconds: float
+    sampled: dict | None = None
 
     def as_dict(self) -> dict:
         """The content of ``analysis.json`` (strict JSON after :mod:`gyroctl.app.formats`)."""
@@ -153,6 +159,7 @@ class Analysis:
             "plant": self.plant.as_dict(),
             "loops": {k: a.as_dict() for k, a in self.loops.items()},
             "uncertainty": self.uncertainty.as_dict(),
+            "sampled": self.sampled,
             "settings": {
                 "boundary_layer": st.boundary_layer,
                 "grid": st.grid.as_kwargs(),
@@ -203,4 +210,13 @@ def analyze(config: Config | None = None, kinds: Sequence[str] = PAPER_KINDS) ->
     unc = _evaluate(st.design, st.box, samples=st.samples, seed=st.seed,
                     boundary_layer=st.boundary_layer, grid=st.grid,
                     points_per_decade=st.points_per_decade, kinds=kinds)
-    return Analysis(st, plant, loops, unc, time.perf_counter() - start)
+    sampled = None
+    if config.has("sampling"):
+        from gyroctl.analysis.sampled import analyze_sampled_loop, sampled_loop
+        from gyroctl.scenario import Scenario
+
+        sampling = Scenario.from_config(config).sampling
+        sampled = {kind: analyze_sampled_loop(sampled_loop(
+            st.design.for_kind(kind), sampling, boundary_layer=st.boundary_layer))
+            for kind in kinds}
+    return Analysis(st, plant, loops, unc, time.perf_counter() - start, sampled)
