@@ -88,6 +88,19 @@ def _quantise(v, bits, full_scale):
 
 
 @helper
+def _keep(row, t, x, u, out, readout, tlog, ylog, ulog, olog, rolog):
+    """Write a kept point (time, plant state, control, outputs, readout) to row ``row``."""
+    tlog[row] = t
+    for i in range(4):
+        ylog[row, i] = x[i]
+    ulog[row, 0] = u[0]
+    ulog[row, 1] = u[1]
+    for i in range(olog.shape[1]):
+        olog[row, i] = out[i]
+    rolog[row] = readout
+
+
+@helper
 def _accumulate(acc, k, t, h, x, r, u, out, plant, rate, transient, sidx, gidx, tol):
     """Add point k (time t, state x, reference r, control u, outputs out) to the
     streamed metrics (the definitions of :func:`gyroctl.metrics.compute_metrics`)."""
@@ -270,14 +283,7 @@ def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_
                     for i in range(nc):
                         xq[i] = xc[i]
                 if k % out_step == 0:
-                    tlog[row] = t
-                    for i in range(4):
-                        ylog[row, i] = x[i]
-                    ulog[row, 0] = u[0]
-                    ulog[row, 1] = u[1]
-                    for i in range(nout):
-                        olog[row, i] = out[i]
-                    rolog[row] = readout
+                    _keep(row, t, x, u, out, readout, tlog, ylog, ulog, olog, rolog)
                     row += 1
                 if state_step > 0 and k % state_step == 0:
                     for i in range(nc):
@@ -392,14 +398,7 @@ def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_
         for i in range(nout):
             out[i] = np.nan
     _accumulate(acc, done, t, h, x, r, u, out, plant, rate, transient, sidx, gidx, tol)
-    tlog[row] = t
-    for i in range(4):
-        ylog[row, i] = x[i]
-    ulog[row, 0] = u[0]
-    ulog[row, 1] = u[1]
-    for i in range(nout):
-        olog[row, i] = out[i]
-    rolog[row] = readout
+    _keep(row, t, x, u, out, readout, tlog, ylog, ulog, olog, rolog)
     row += 1
     for i in range(nc):
         xclog[srow, i] = xc[i]

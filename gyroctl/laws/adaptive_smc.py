@@ -52,6 +52,7 @@ import numpy as np
 from gyroctl._numba import helper, law
 from gyroctl.laws.layout import Layout
 from gyroctl.laws.registry import ControllerKind
+from gyroctl.laws.smc import saturation
 
 __all__ = ["KIND", "PARAMETERS", "STATE", "adaptive_smc_law", "regressor_entry"]
 
@@ -151,10 +152,7 @@ def adaptive_smc_law(t, xc, y, r, p, dxc, u, out):
         e = y[i] - r[i]
         de = y[2 + i] - r[2 + i]
         s = de + slope * e
-        if phi > 0.0:
-            sat = max(-1.0, min(1.0, s / phi))
-        else:
-            sat = 0.0 if s == 0.0 else math.copysign(1.0, s)
+        sat = saturation(s, phi)
         u[i] = (yth0 if i == 0 else yth1) + r[4 + i] - slope * de - eta * sat
         out[i] = s
         if i == 0:

@@ -20,18 +20,39 @@ import math
 
 import numpy as np
 
-from gyroctl._numba import law
+from gyroctl._numba import helper, law
 from gyroctl.errors import ParameterError
 from gyroctl.laws.layout import Layout
 from gyroctl.laws.registry import ControllerKind
 from gyroctl.plant import gyroscope_acceleration
 
-__all__ = ["KIND", "PARAMETERS", "smc_law"]
+__all__ = ["KIND", "PARAMETERS", "saturation", "smc_law"]
 
 PARAMETERS = Layout((("slope", 1), ("eta", 1), ("boundary_layer", 1), ("model", 7)))
 """The packed parameters: the gains, then the nominal model (``DIMENSIONLESS_FIELDS``)."""
 _SLOPE, _ETA = PARAMETERS.offset("slope"), PARAMETERS.offset("eta")
 _PHI, _M = PARAMETERS.offset("boundary_layer"), PARAMETERS.offset("model")
+
+
+@helper
+def saturation(s, phi):
+    """``sat(s / phi)``, the sign function for ``phi = 0`` (with ``sign(0) = 0``).
+
+    Parameters
+    ----------
+    s : float
+        The surface [surface units].
+    phi : float
+        The boundary layer (>= 0) [surface units].
+
+    Returns
+    -------
+    float
+        In ``[-1, 1]``.
+    """
+    if phi > 0.0:
+        return max(-1.0, min(1.0, s / phi))
+    return 0.0 if s == 0.0 else math.copysign(1.0, s)
 
 
 @law
@@ -44,10 +65,7 @@ def smc_law(t, xc, y, r, p, dxc, u, out):
         e = y[i] - r[i]
         de = y[2 + i] - r[2 + i]
         s = de + slope * e
-        if phi > 0.0:
-            sat = max(-1.0, min(1.0, s / phi))
-        else:
-            sat = 0.0 if s == 0.0 else math.copysign(1.0, s)
+        sat = saturation(s, phi)
         g = g0 if i == 0 else g1
         u[i] = r[4 + i] - g - slope * de - eta * sat
         out[i] = s
