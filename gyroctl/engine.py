@@ -44,7 +44,7 @@ _KERNEL_SIGNATURE = types.void(
     types.float64, types.int64, types.int64, types.float64, types.int64, types.int64,
     types.int64, types.float64, _I1, _I1, types.float64, types.int64, _A1, _A2,
     _A2, _A2, _A2, _A1, _A1, _A2, _A1, _A1, _A1, types.int64, types.int64, _A1, _A1,
-    types.int64, _A1, _I1,
+    types.int64, _A1, types.int64, _I1,
 )
 
 # The streamed metrics' accumulators (see STREAM_FIELDS): offsets into `acc`.
@@ -162,7 +162,7 @@ def _accumulate(acc, k, t, h, x, r, u, out, plant, rate, transient, sidx, gidx, 
 def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_stop, h,
                 n_steps, method, bound, out_step, state_step, quarter, transient, sidx, gidx,
                 tol, readout_width, nominal, ring, ylog, ulog, olog, rolog, tlog, xclog, xq,
-                acc, fstate, sample_every, delay, quant, hold, obs_mode, obs, status):
+                acc, fstate, sample_every, delay, quant, hold, obs_mode, obs, rule, status):
     # One segment of a run, steps k_start .. k_stop - 1; x, xc, acc, ring, fstate and
     # status carry the run from segment to segment. dist holds the samples from
     # first_sample on. status: done, bad, kept rows, state rows, readout fill, slot,
@@ -178,6 +178,14 @@ def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_
     nout = olog.shape[1]
     xb = 4 + nout
     xh = np.empty(4)
+    # rule 1 (zoh): the controller's state integrated by the step's method with its
+    # inputs (measurement, reference) held from the sample, at hold[xb + 8:xb + 18].
+    zoh = sampled and rule == 1
+    yh = xb + 8
+    utmp = np.empty(2)
+    otmp = np.zeros(olog.shape[1])
+    ymh = np.empty(4)
+    rh = np.empty(6)
     steps_per_sample = status[6]
     xprev = np.empty(4)
     xt = np.empty(4)
@@ -246,6 +254,10 @@ def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_
                             hold[xb + 4 + i] = ym[i]
                             ym[2 + i] = v
                     law(t, xc, ym, r, p, kc[0], u, out)
+                    for i in range(4):
+                        hold[yh + i] = ym[i]
+                    for i in range(6):
+                        hold[yh + 4 + i] = r[i]
                     for i in range(2):
                         un = _quantise(u[i], quant[2], quant[3])
                         if delay > 0:
@@ -263,6 +275,13 @@ def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_
                             for j in range(4):
                                 acc_i += obs[4 * i + j] * xh[j]
                             hold[xb + i] = acc_i
+                elif zoh:
+                    # Between samples: the controller's equations on its held inputs.
+                    for i in range(4):
+                        ymh[i] = hold[yh + i]
+                    for i in range(6):
+                        rh[i] = hold[yh + 4 + i]
+                    law(t + a, xct, ymh, rh, p, kc[s], utmp, otmp)
                 u[0] = hold[0]
                 u[1] = hold[1]
                 for i in range(nout):
@@ -311,16 +330,16 @@ def _run_kernel(law, plant, rate, x, xc, p, ref, dist, first_sample, k_start, k_
             w = h / 6.0
             for i in range(4):
                 x[i] += w * (kx[0, i] + 2.0 * kx[1, i] + 2.0 * kx[2, i] + kx[3, i])
-            if not sampled:
+            if not sampled or zoh:
                 for i in range(nc):
                     xc[i] += w * (kc[0, i] + 2.0 * kc[1, i] + 2.0 * kc[2, i] + kc[3, i])
         else:
             for i in range(4):
                 x[i] += h * kx[0, i]
-            if not sampled:
+            if not sampled or zoh:
                 for i in range(nc):
                     xc[i] += h * kc[0, i]
-        if sampled and k % sample_every == 0:
+        if sampled and not zoh and k % sample_every == 0:
             # The controller's integrals and adaptive laws: forward Euler at the sample
             # time.
             for i in range(nc):
@@ -495,6 +514,7 @@ def run_loop(
     delay: int = 0,
     quantisation=(0.0, 1.0, 0.0, 1.0),
     observer=None,
+    rule: str = "euler",
 ) -> EngineRun:
     """Run one closed loop on the compiled engine.
 
@@ -567,6 +587,9 @@ def run_loop(
     observer : gyroctl.sampling.Observer, optional
         With positions only: the law sees the measured positions and the observer's
         velocities (:func:`gyroctl.sampling.observer_design`). Default: full state.
+    rule : {"euler", "zoh"}
+        How a sampled controller's state advances: forward Euler at the sample time,
+        or its equations integrated by the step's method on its held inputs.
 
     Returns
     -------
@@ -612,7 +635,7 @@ def run_loop(
     rate = np.ascontiguousarray(rate, dtype=float)
     model = plant if readout_model is None else np.ascontiguousarray(readout_model, float)
     ring = np.zeros((max(int(readout_window), 1), 2))
-    hold = np.zeros(4 + len(names) + 8)
+    hold = np.zeros(4 + len(names) + 18)
     # The observer starts from the measured positions at rest (its prediction), the
     # differentiator from the initial positions.
     hold[4 + len(names):4 + len(names) + 2] = np.asarray(x0, dtype=float)[0:2]
@@ -647,7 +670,7 @@ def run_loop(
             decimate, quarter, float(transient), index("s"), index("gamma_hat"),
             float(surface_tolerance), int(readout_window), model, ring, ylog, ulog, olog,
             rolog, tlog, xclog, xq, acc, fstate, int(sample_every), int(delay), quant, hold,
-            int(obs_mode), obs, status,
+            int(obs_mode), obs, int(rule == "zoh"), status,
         )
         rows_k = np.rint(tlog[row0:int(status[2])] / step).astype(np.int64)
         per = int(status[6])

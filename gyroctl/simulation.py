@@ -410,7 +410,7 @@ def _quantise(v, bits, full_scale):
 
 def python_control_sampled_run(controller, plant, x0, reference, samples, sps, settings,
                                every, delay=0, quantisation=(0.0, 1.0, 0.0, 1.0), rate=None,
-                               drift=None, observer=None):
+                               drift=None, observer=None, rule="euler"):
     """A sampled-data loop on python-control's systems: the plant's ``NonlinearIOSystem``
     stepped by RK4 at the simulation step with ``u`` held, the controller's updated
     every ``every`` steps (forward Euler at the sample time), python-control's pattern
@@ -445,6 +445,9 @@ def python_control_sampled_run(controller, plant, x0, reference, samples, sps, s
         Per step, a drift added to the rate the plant sees.
     observer : gyroctl.sampling.Observer, optional
         With positions only, the observer of the velocities.
+    rule : {"euler", "zoh"}, optional
+        The controller's state: forward Euler at the sample time, or its equations
+        integrated by the step's method on its held inputs.
 
     Returns
     -------
@@ -497,6 +500,8 @@ def python_control_sampled_run(controller, plant, x0, reference, samples, sps, s
             y[2:4] = v_hat
         return y
 
+    held = {}
+
     def sample(t, x, xc):
         r = reference.evaluate(t)
         y = measure(x)
@@ -504,6 +509,7 @@ def python_control_sampled_run(controller, plant, x0, reference, samples, sps, s
         signals.update(zip(REFERENCE_OUTPUTS, r, strict=True))
         signals["omega_z"] = rate_at(t, rate)
         uc = np.array([signals[name] for name in inputs])
+        held["uc"] = uc
         out = np.asarray(ctrl_sys.output(t, xc, uc), dtype=float)
         dxc = np.asarray(ctrl_sys.dynamics(t, xc, uc), dtype=float) if nc else np.zeros(0)
         return out, dxc
@@ -525,9 +531,24 @@ def python_control_sampled_run(controller, plant, x0, reference, samples, sps, s
             else:
                 u_hold = un
             o_hold = out[o_rows]
-            xc = xc + ts * dxc
+            if rule != "zoh":
+                xc = xc + ts * dxc
             if mode == 1:
                 x_bar = observer.ad @ x_hat + observer.bd @ u_hold
+        if rule == "zoh" and nc:
+            # The controller's equations on the inputs held from the sample.
+            def f(tt, z):
+                return np.asarray(ctrl_sys.dynamics(tt, z, held["uc"]), dtype=float)
+            c1 = f(t, xc)
+            if rk4:
+                c2 = f(t + h / 2, xc + h / 2 * c1)
+                c3 = f(t + h / 2, xc + h / 2 * c2)
+                c4 = f(t + h, xc + h * c3)
+                xc_next = xc + h / 6 * (c1 + 2 * c2 + 2 * c3 + c4)
+            else:
+                xc_next = xc + h * c1
+        else:
+            xc_next = xc
         u_log[k], o_log[k] = u_hold, o_hold
         k1 = rhs(t, x, u_hold, d, b)
         if rk4:
@@ -543,6 +564,7 @@ def python_control_sampled_run(controller, plant, x0, reference, samples, sps, s
             x_applied[k] = x
             x = x + h * k1
         u_applied[k] = u_hold
+        xc = xc_next
         over = np.flatnonzero(~(np.abs(x) <= settings.state_bound))
         nonfinite = np.flatnonzero(~np.isfinite(xc))
         if over.size or nonfinite.size:
@@ -726,7 +748,7 @@ def simulate(
                                                           settings.n_steps, run),
             sample_every=every, delay=sampling.delay if sampling else 0,
             quantisation=sampling.quantisation() if sampling else (0.0, 1.0, 0.0, 1.0),
-            observer=observer,
+            observer=observer, rule=sampling.controller_rule if sampling else "euler",
         )
     else:
         samples = disturbance.samples(n_samples, run)
@@ -739,7 +761,8 @@ def simulate(
         if sampling is not None:
             raw = python_control_sampled_run(
                 ctrl, true_plant, x0, reference, samples, sps, settings, every,
-                sampling.delay, sampling.quantisation(), rate_vec, drift, observer)
+                sampling.delay, sampling.quantisation(), rate_vec, drift, observer,
+                sampling.controller_rule)
         else:
             raw = python_control_run(ctrl, true_plant, x0, reference, samples, sps,
                                      settings, blocks, rate_vec,

@@ -24,7 +24,8 @@ NONE = Disturbance(kind="none")
 
 @pytest.mark.parametrize("sampling", [
     Sampling(sample_time=4e-3),
-    Sampling(sample_time=3e-3, delay=1, adc_bits=16, dac_bits=14)])
+    Sampling(sample_time=3e-3, delay=1, adc_bits=16, dac_bits=14),
+    Sampling(sample_time=4e-3, controller_rule="zoh", measurement="position")])
 def test_both_engines_agree_on_a_sampled_loop(sampling):
     # The same multi-rate stepping in compiled code and on python-control's systems:
     # the issue asks 1e-9 on a smooth law (measured: equal, bitwise).
@@ -267,3 +268,36 @@ def test_sampled_margins_approach_the_continuous_ones():
     # unit circle, |1 - 500 T| = 1: not stable.
     pid = analyze_sampled_loop(sampled_loop("pid", Sampling(sample_time=4e-3)))
     assert not pid["stable"] and pid["disk_margin"] is None
+
+
+def test_the_zoh_rule_is_the_zero_order_hold_equivalent():
+    # controller_rule = "zoh": the controller's equations integrated by RK4 on held
+    # inputs converge to its exact zoh discretisation (control.sample_system 'zoh')
+    # at fourth order in h (measured 1.1e-6 at h = 5e-4, 6.3e-8 at 2.5e-4: PID's
+    # derivative filter, pole -500, is the stiff part); forward Euler is another loop.
+    from gyroctl.analysis.sampled import sampled_loop
+    from gyroctl.sources import Reference
+
+    design = ControllerDesign(kind="pid")
+    x0 = np.array([0.1, -0.05, 0.0, 0.0])
+    zoh = Sampling(sample_time=2e-3, controller_rule="zoh")
+    loop = sampled_loop(design, zoh)
+    errors, runs = [], {}
+    for h in (5e-4, 2.5e-4):
+        resp = simulate(design, reference=Reference(amplitude=(0.0, 0.0)),
+                        disturbance=NONE, sampling=zoh, x0=tuple(x0), t_final=0.4,
+                        transient=0.2, step=h)
+        z = np.zeros(loop.closed_loop.A.shape[0])
+        z[0:4] = x0
+        free = [z[0:2].copy()]
+        for _ in range(200):
+            z = loop.closed_loop.A @ z
+            free.append(z[0:2].copy())
+        every = round(2e-3 / h)
+        errors.append(np.abs(np.array(free).T - resp.states[0:2, ::every][:, :201]).max())
+        runs[h] = resp
+    assert errors[1] < 2e-7 and errors[0] / errors[1] > 12
+    euler = simulate(design, reference=Reference(amplitude=(0.0, 0.0)), disturbance=NONE,
+                     sampling=Sampling(sample_time=2e-3), x0=tuple(x0), t_final=0.4,
+                     transient=0.2, step=2.5e-4)
+    assert np.abs(euler.states[0:2] - runs[2.5e-4].states[0:2]).max() > 1e-3

@@ -6,8 +6,9 @@
 
 * the plant discretised with a zero-order hold (``control.sample_system``, ``zoh``):
   what it sees of a held ``u`` and a disturbance held over the sample;
-* the linearised controller discretised by its own implementation rule, forward Euler
-  at ``T`` (``xc+ = xc + T (A xc + B y)``, ``control.sample_system(..., 'euler')``);
+* the linearised controller discretised by its own implementation rule: forward Euler
+  at ``T`` (``xc+ = xc + T (A xc + B y)``, ``control.sample_system(..., 'euler')``), or
+  with ``controller_rule = "zoh"`` its zero-order-hold equivalent (``'zoh'``);
 * with positions only, the observer (the current estimator of the Kalman or Luenberger
   gain, or the differentiator) between the plant and the controller;
 * ``delay`` samples of the output, as states ``u_a+ = u``.
@@ -99,7 +100,8 @@ def sampled_loop(design: ControllerDesign | str, sampling: Sampling, plant=None,
     p = design.nominal() if plant is None else as_dimensionless(plant)
     period = sampling.period(p)
     k = linear_controller(design, plant=p, boundary_layer=boundary_layer)
-    kd = control.sample_system(k, period, method="euler")
+    kd = control.sample_system(k, period, method="euler" if sampling.controller_rule
+                               == "euler" else "zoh")
     g = gyroscope_statespace(p)
     gd = control.sample_system(control.ss(g.A, g.B, g.C, g.D), period, method="zoh")
     phi, gam = np.asarray(gd.A), np.asarray(gd.B)  # inputs u (0:2), d (2:4)

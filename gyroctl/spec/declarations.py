@@ -306,6 +306,11 @@ TABLES = (
                   check=between(0, 32)),
             Param("dac_full_scale", 1000.0, "float", "DAC range [-full scale, full scale]",
                   "force units", check=positive),
+            Param("controller_rule", "euler", "str", "how the controller's integrals and "
+                  "adaptive laws advance between samples: forward Euler at T (a DSP's "
+                  "rule), or zoh: its equations integrated with its inputs held over the "
+                  "sample (the zero-order-hold equivalent of the continuous design)", "",
+                  choices=("euler", "zoh")),
             Param("measurement", "full", "str", "what the controller measures: the full "
                   "state, or the positions only (the velocities then come from the "
                   "observer)", "", choices=("full", "position")),
