@@ -31,6 +31,7 @@ import control
 import numpy as np
 
 from gyroctl.engine import EngineRun, run_loop
+from gyroctl.engine import _quantise as _engine_quantise
 from gyroctl.errors import NegativeResult, ParameterError
 from gyroctl.laws.design import Controller, ControllerDesign, as_design
 from gyroctl.laws.reference import rate_at, rate_profile_grid
@@ -401,13 +402,6 @@ def python_control_run(controller, plant, x0, reference, samples, sps, settings,
     )
 
 
-def _quantise(v, bits, full_scale):
-    if bits <= 0:
-        return v
-    lsb = 2.0 * full_scale / 2.0**bits
-    return max(-full_scale, min(full_scale, round(v / lsb) * lsb))
-
-
 def python_control_sampled_run(controller, plant, x0, reference, samples, sps, settings,
                                every, delay=0, quantisation=(0.0, 1.0, 0.0, 1.0), rate=None,
                                drift=None, observer=None, rule="euler"):
@@ -455,6 +449,9 @@ def python_control_sampled_run(controller, plant, x0, reference, samples, sps, s
     """
     from gyroctl.plant import gyroscope_nlsys
     from gyroctl.systems import controller_nlsys
+
+    def _quantise(v, bits, full_scale):  # the engine's converter, called from Python
+        return _engine_quantise(float(v), float(bits), float(full_scale))
 
     plant_sys = gyroscope_nlsys(plant, name="gyroscope")
     if isinstance(controller, SystemController):
