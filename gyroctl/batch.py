@@ -29,7 +29,6 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from gyroctl.engine import run_loop
 from gyroctl.errors import ParameterError
 from gyroctl.laws.design import Controller, ControllerDesign, as_design
 from gyroctl.metrics import METRIC_KEYS
@@ -41,7 +40,7 @@ from gyroctl.parameters import (
 )
 from gyroctl.simulation import (
     SimulationSettings,
-    python_control_run,
+    run_engine,
     run_metrics,
     warn_no_steady_state,
 )
@@ -167,6 +166,8 @@ def simulate_batch(
     decimate: int = 100,
     surface_tolerance: float = 1.0,
     rate: RateProfile | None = None,
+    noise=None,
+    sampling=None,
 ) -> BatchResult:
     """Run ``n_runs`` closed loops on all cores.
 
@@ -209,6 +210,10 @@ def simulate_batch(
     rate : RateProfile, optional
         The true rate ``omega_z(t)`` of every run, on each run's plant's ``omega_z``
         (default constant). The design-rate rule of :func:`~gyroctl.simulate` applies.
+    noise : gyroctl.noise.NoiseModel, optional
+        Noise; run ``i`` draws from its stream ``i``.
+    sampling : gyroctl.sampling.Sampling, optional
+        A sampled-data controller for every run.
 
     Returns
     -------
@@ -252,10 +257,8 @@ def simulate_batch(
         x0_arr = np.tile(x0_arr, (n_runs, 1))
     if x0_arr.shape != (n_runs, 4) or not np.all(np.isfinite(x0_arr)):
         raise ParameterError("x0s", f"shape {x0_arr.shape}", f"be (4,) or ({n_runs}, 4), finite")
-    sps = settings.steps_per_sample(disturbance)
+    settings.steps_per_sample(disturbance)  # refuse a bad sample time before any run
     n_steps = settings.n_steps
-    n_samples = -(-n_steps // sps) + 1
-    ref_vec = reference.as_array()
     keep = np.arange(0, n_steps + 1, decimate)
     n_keep = keep.size
 
@@ -268,21 +271,16 @@ def simulate_batch(
         c = controllers[i]
         plant = plant_list[i]
         rate_vec = rate.as_array(plant.omega_z)
-        if isinstance(c, SystemController):
-            samples = disturbance.samples(n_samples, i)
-            raw = python_control_run(c, plant, x0_arr[i], reference, samples, sps, settings,
-                                     rate=rate_vec)
-        else:
-            if isinstance(c, ControllerDesign):
-                c = c.controller(x0_arr[i], reference, plant=plant)
-            # Streamed metrics; kept points only for the trajectories asked for.
-            raw = run_loop(c, plant.as_array(), x0_arr[i], ref_vec, disturbance.stream(i),
-                           steps_per_sample=sps, step=settings.step, n_steps=n_steps,
-                           method=settings.method, bound=settings.state_bound,
-                           decimate=0, rate=rate_vec,
-                           output_step=decimate if trajectories else n_steps,
-                           transient=settings.transient,
-                           surface_tolerance=surface_tolerance)
+        if isinstance(c, ControllerDesign):
+            c = c.controller(x0_arr[i], reference, plant=plant)
+        # python-control systems run on python-control's engine (in forked processes);
+        # compiled laws on the fast one, streamed, keeping only the trajectory asked for.
+        run_settings = settings.replace(
+            engine="python-control" if isinstance(c, SystemController) else "fast")
+        raw = run_engine(c, plant, x0_arr[i], reference, disturbance, run_settings, i,
+                         rate_vec=rate_vec, noise=noise, sampling=sampling,
+                         surface_tolerance=surface_tolerance,
+                         output_step=decimate if trajectories else n_steps, state_step=0)
         kept = None
         if trajectories:
             steps = np.rint(raw.t / settings.step).astype(np.int64)

@@ -65,6 +65,7 @@ __all__ = [
     "SimulationSettings",
     "python_control_run",
     "python_control_sampled_run",
+    "run_engine",
     "run_metrics",
     "simulate",
 ]
@@ -591,6 +592,99 @@ def python_control_sampled_run(controller, plant, x0, reference, samples, sps, s
         applied_state=x_applied[: done + 1].T.copy())
 
 
+def run_engine(ctrl, plant, x0, reference, disturbance, settings, run=0, *, rate_vec,
+               readout=None, noise=None, sampling=None, blocks=(),
+               surface_tolerance=1.0, output_step=None, state_step=None) -> EngineRun:
+    """One run on the engine ``settings.engine`` names, with everything a loop can have.
+
+    The one place where a resolved controller meets the engines: :func:`simulate` and
+    :func:`gyroctl.batch.simulate_batch` both run through it.
+
+    Parameters
+    ----------
+    ctrl : Controller or gyroctl.systems.SystemController
+        The resolved controller.
+    plant : DimensionlessParameters
+        The true plant.
+    x0 : numpy.ndarray
+        Initial plant state [-].
+    reference : Reference
+        The reference.
+    disturbance : Disturbance
+        The disturbance (run ``run``'s stream).
+    settings : SimulationSettings
+        Horizon, step, method, engine, bound, transient, output step.
+    run : int
+        Run index (the random streams).
+    rate_vec : numpy.ndarray
+        The rate vector (:meth:`gyroctl.sources.RateProfile.as_array`).
+    readout : Readout, optional
+        The rate readout.
+    noise : NoiseModel, optional
+        The noise.
+    sampling : Sampling, optional
+        A sampled-data controller.
+    blocks : tuple, optional
+        Extra blocks (python-control engine).
+    surface_tolerance : float, optional
+        Band of the reaching time [surface units].
+    output_step, state_step : int, optional
+        Steps between kept points and between kept controller states on the fast
+        engine (default ``settings.output_every`` both; ``state_step = 0`` keeps the
+        final controller state only).
+
+    Returns
+    -------
+    EngineRun
+    """
+    sps = settings.steps_per_sample(disturbance)
+    n_samples = -(-settings.n_steps // sps) + 1
+    true_plant = plant
+    every, observer = 0, None
+    if sampling is not None:
+        every = sampling.steps(true_plant, settings.step)
+        design_ = getattr(ctrl, "design", None)
+        nominal_ = design_.nominal(true_plant) if design_ is not None else true_plant
+        observer = observer_design(sampling, nominal_, sampling.period(true_plant))
+    if noise is not None and noise.measures and settings.engine != "fast":
+        raise ParameterError("noise.position_psd", noise.position_psd, "be 0 on the "
+                             "python-control engine, and so must velocity_psd (measurement "
+                             "noise runs on the fast engine)")
+    if settings.engine == "fast":
+        design = getattr(ctrl, "design", None)
+        model = (design.nominal(true_plant) if design is not None else true_plant).as_array()
+        window = round(readout.window / settings.step) if readout is not None else 0
+        kept = settings.output_every if output_step is None else output_step
+        return run_loop(
+            ctrl, true_plant.as_array(), x0, reference.as_array(), disturbance.stream(run),
+            steps_per_sample=sps, step=settings.step, n_steps=settings.n_steps,
+            method=settings.method, bound=settings.state_bound, rate=rate_vec,
+            output_step=kept, decimate=kept if state_step is None else state_step,
+            transient=settings.transient, surface_tolerance=surface_tolerance,
+            readout_window=max(window, 1) if readout is not None else 0,
+            readout_model=model,
+            noise=None if noise is None else noise.stream(true_plant, settings.step,
+                                                          settings.n_steps, run),
+            sample_every=every, delay=sampling.delay if sampling else 0,
+            quantisation=sampling.quantisation() if sampling else (0.0, 1.0, 0.0, 1.0),
+            observer=observer, rule=sampling.controller_rule if sampling else "euler",
+        )
+    samples = disturbance.samples(n_samples, run)
+    drift = None
+    if noise is not None:
+        n = settings.n_steps
+        extra = noise.stream(true_plant, settings.step, n, run).get(0, n + 1)
+        samples = samples[np.arange(n + 1) // sps] + extra[:, 0:2]
+        sps, drift = 1, extra[:, 2]
+    if sampling is not None:
+        return python_control_sampled_run(
+            ctrl, true_plant, x0, reference, samples, sps, settings, every,
+            sampling.delay, sampling.quantisation(), rate_vec, drift, observer,
+            sampling.controller_rule)
+    return python_control_run(ctrl, true_plant, x0, reference, samples, sps, settings,
+                              blocks, rate_vec, applied=readout is not None, drift=drift)
+
+
 def simulate(
     controller: Controller | ControllerDesign | str | None = None,
     *,
@@ -714,56 +808,12 @@ def simulate(
             f"give at most {MAX_SINGLE_RUN_BYTES // (3 * row):,} kept points for one run "
             f"of {ctrl.name} (it would need {need / 2**30:.1f} GiB; keep fewer with a "
             "larger output_step on the fast engine)")
-    sps = settings.steps_per_sample(disturbance)
-    n_samples = -(-settings.n_steps // sps) + 1
-    every, observer = 0, None
-    if sampling is not None:
-        every = sampling.steps(true_plant, settings.step)
-        design_ = getattr(ctrl, "design", None)
-        nominal_ = design_.nominal(true_plant) if design_ is not None else true_plant
-        observer = observer_design(sampling, nominal_, sampling.period(true_plant))
-        if blocks:
-            raise ParameterError("blocks", len(blocks), "be none in a sampled loop "
-                                 "(give the sensor's effect through [sampling] and [noise])")
-    if noise is not None and noise.measures and settings.engine != "fast":
-        raise ParameterError("noise.position_psd", noise.position_psd, "be 0 on the "
-                             "python-control engine, and so must velocity_psd (measurement "
-                             "noise runs on the fast engine)")
-    if settings.engine == "fast":
-        design = getattr(ctrl, "design", None)
-        model = (design.nominal(true_plant) if design is not None else true_plant).as_array()
-        window = round(readout.window / settings.step) if readout is not None else 0
-        raw = run_loop(
-            ctrl, true_plant.as_array(), x0, reference.as_array(), disturbance.stream(run),
-            steps_per_sample=sps, step=settings.step, n_steps=settings.n_steps,
-            method=settings.method, bound=settings.state_bound, rate=rate_vec,
-            output_step=settings.output_every, decimate=settings.output_every,
-            transient=settings.transient, surface_tolerance=surface_tolerance,
-            readout_window=max(window, 1) if readout is not None else 0,
-            readout_model=model,
-            noise=None if noise is None else noise.stream(true_plant, settings.step,
-                                                          settings.n_steps, run),
-            sample_every=every, delay=sampling.delay if sampling else 0,
-            quantisation=sampling.quantisation() if sampling else (0.0, 1.0, 0.0, 1.0),
-            observer=observer, rule=sampling.controller_rule if sampling else "euler",
-        )
-    else:
-        samples = disturbance.samples(n_samples, run)
-        drift = None
-        if noise is not None:
-            n = settings.n_steps
-            extra = noise.stream(true_plant, settings.step, n, run).get(0, n + 1)
-            samples = samples[np.arange(n + 1) // sps] + extra[:, 0:2]
-            sps, drift = 1, extra[:, 2]
-        if sampling is not None:
-            raw = python_control_sampled_run(
-                ctrl, true_plant, x0, reference, samples, sps, settings, every,
-                sampling.delay, sampling.quantisation(), rate_vec, drift, observer,
-                sampling.controller_rule)
-        else:
-            raw = python_control_run(ctrl, true_plant, x0, reference, samples, sps,
-                                     settings, blocks, rate_vec,
-                                     applied=readout is not None, drift=drift)
+    if sampling is not None and blocks:
+        raise ParameterError("blocks", len(blocks), "be none in a sampled loop (give the "
+                             "sensor's effect through [sampling] and [noise])")
+    raw = run_engine(ctrl, true_plant, x0, reference, disturbance, settings, run,
+                     rate_vec=rate_vec, readout=readout, noise=noise, sampling=sampling,
+                     blocks=blocks, surface_tolerance=surface_tolerance)
     return _response(raw, ctrl, true_plant, reference, settings, surface_tolerance,
                      rate_vec, readout)
 

@@ -76,3 +76,22 @@ def test_bad_arguments_name_the_field():
         simulate_batch(ControllerDesign(), 3, plants=[PAPER_DIMENSIONLESS] * 2)
     with pytest.raises(ParameterError, match="x0s"):
         simulate_batch(ControllerDesign(), 2, x0s=np.zeros((3, 4)))
+
+
+def test_a_batch_takes_noise_and_sampling_as_simulate_does():
+    # Run i of a batch with [noise] and [sampling] is simulate(..., run=i) with them:
+    # both go through the one engine dispatch (gyroctl.simulation.run_engine).
+    from gyroctl import PAPER_PARAMETERS, as_dimensionless
+    from gyroctl.noise import NoiseModel
+    from gyroctl.sampling import Sampling
+    from gyroctl.simulation import simulate
+
+    plant = as_dimensionless(PAPER_PARAMETERS)
+    kw = dict(settings=SimulationSettings(t_final=1.0, transient=0.5),
+              noise=NoiseModel(flicker_psd=1e-8, velocity_psd=1e-6),
+              sampling=Sampling(sample_time=2e-3, delay=1))
+    batch = simulate_batch("bpidgsmc", 2, plants=plant, **kw)
+    for i in range(2):
+        alone = simulate("bpidgsmc", plant=plant, run=i, **kw)
+        assert batch.metrics[i] == alone.metrics
+    assert batch.metrics[0] != batch.metrics[1]  # each run its own noise stream

@@ -215,7 +215,8 @@ def compare(config: Config | None = None, kinds=None, *, controllers=(), runs: i
         design = scenario.design.for_kind(kind).replace(model=plant)
         batch = simulate_batch(design, n, plants=plants, reference=scenario.reference,
                                disturbance=scenario.disturbance, settings=scenario.settings,
-                               rate=scenario.rate)
+                               rate=scenario.rate, noise=scenario.noise,
+                               sampling=scenario.sampling)
         examples[kind] = scenario.simulate(design)
         verdict_ = (verdict(evaluate_checks(design, context, values=False))
                     if checks else None)
@@ -228,7 +229,8 @@ def compare(config: Config | None = None, kinds=None, *, controllers=(), runs: i
         # Controller's to the fast engine's threads (simulate_batch).
         batch = simulate_batch(user, n, plants=plants, reference=scenario.reference,
                                disturbance=scenario.disturbance, settings=scenario.settings,
-                               rate=scenario.rate)
+                               rate=scenario.rate, noise=scenario.noise,
+                               sampling=scenario.sampling)
         metrics, diverged = batch.metrics, batch.diverged
         resp0 = scenario.simulate(user)
         name = getattr(user, "name", "user")
