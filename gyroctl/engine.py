@@ -654,8 +654,8 @@ def run_loop(
     for k0 in range(0, n_steps, segment):
         k1 = min(k0 + segment, n_steps)
         first = k0 // sps
-        # One sample more than the steps need: the disturbance at the next point.
-        chunk = stream.get(first, (k1 - 1) // sps + 2)
+        # The samples of steps k0 .. k1 - 1 and of the point k1 (the last kept one).
+        chunk = stream.get(first, k1 // sps + 1)
         if noise is not None:
             # Per step: the held disturbance plus the noise (then one sample a step).
             steps = np.arange(k0, k1 + 1)

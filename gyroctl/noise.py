@@ -207,7 +207,8 @@ class NoiseStream:
         base = self._pos - self._tail.shape[0]
         if start < base:
             raise ValueError(f"noise steps {start}..{stop} out of order")
-        out = np.ascontiguousarray(self._tail[start - base: stop - base])
+        # A copy: the caller may add to it, and the tail is read again by the next call.
+        out = self._tail[start - base: stop - base].copy()
         self._tail = self._tail[max(stop - 1 - base, 0):]  # what an overlap may reread
         return out
 

@@ -373,7 +373,8 @@ def python_control_run(controller, plant, x0, reference, samples, sps, settings,
     t_last = done * h
     d = samples[min(done // sps, samples.shape[0] - 1)]
     if bad < 0:
-        outs[done] = sys.output(t_last, states[done], [d[0], d[1], rate_at(t_last, rate)])
+        b = 0.0 if drift is None else drift[min(done, drift.size - 1)]
+        outs[done] = sys.output(t_last, states[done], [d[0], d[1], rate_at(t_last, rate) + b])
     else:
         outs[done] = np.nan
     outs = outs[: done + 1].T

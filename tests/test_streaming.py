@@ -124,16 +124,29 @@ def test_segments_do_not_change_a_run(monkeypatch):
     # at a time; cutting the run at other places gives the same run, bitwise (a
     # sample held for 3 steps straddles the cuts at 1000 steps).
     import gyroctl.engine as engine
+    from gyroctl.noise import NoiseModel
+    from gyroctl.sampling import Sampling
 
     design = ControllerDesign(kind="nbpidgsmfc")
-    kw = dict(t_final=3.0, transient=1.0, output_step=7e-3, readout=Readout(window=0.5),
-              disturbance=Disturbance(sample_time=3e-3))
-    whole = simulate(design, **kw)
-    monkeypatch.setattr(engine, "_SEGMENT", 1000)
-    cut = simulate(design, **kw)
-    assert cut.metrics == whole.metrics
-    np.testing.assert_array_equal(cut.y, whole.y)
-    np.testing.assert_array_equal(cut.controller_states, whole.controller_states)
+    cases = [
+        dict(output_step=7e-3, readout=Readout(window=0.5)),
+        # Noise (added to the disturbance per step) and a sampled controller with a
+        # delay and an observer carry their state across the cuts too.
+        dict(output_step=7e-3, readout=Readout(window=0.5),
+             noise=NoiseModel(flicker_psd=1e-8, position_psd=1e-10, seed=3),
+             sampling=Sampling(sample_time=2e-3, delay=1, measurement="position")),
+    ]
+    for case in cases:
+        kw = dict(t_final=3.0, transient=1.0, disturbance=Disturbance(sample_time=3e-3),
+                  **case)
+        monkeypatch.setattr(engine, "_SEGMENT", 1 << 16)
+        whole = simulate(design, **kw)
+        for segment in (1000, 997):  # 997: cuts inside a disturbance sample and a
+            monkeypatch.setattr(engine, "_SEGMENT", segment)  # controller sample
+            cut = simulate(design, **kw)
+            assert cut.metrics == whole.metrics
+            np.testing.assert_array_equal(cut.y, whole.y)
+            np.testing.assert_array_equal(cut.controller_states, whole.controller_states)
 
 
 @pytest.mark.parametrize("disturbance", [
@@ -159,3 +172,17 @@ def test_surface_band_is_the_peak_after_the_transient():
     m = compute_metrics(t, zero, zero, surface=s, transient=1.0)
     expected = [np.abs(s[0, t >= 1.0]).max(), np.abs(s[1, t >= 1.0]).max()]
     assert m["surface_band"] == expected and m["surface_peak"] == [5.0, 5.0]
+
+
+def test_run_loop_takes_the_samples_its_docstring_asks():
+    # n_steps // steps_per_sample + 1 samples suffice, also when n_steps is not a
+    # multiple of steps_per_sample (1000 steps held 3 at a time: 334 samples).
+    from gyroctl.engine import run_loop
+    from gyroctl.parameters import PAPER_DIMENSIONLESS
+    from gyroctl.sources import Reference
+
+    ctrl = ControllerDesign(kind="bpidgsmc").controller()
+    raw = run_loop(ctrl, PAPER_DIMENSIONLESS.as_array(), np.zeros(4),
+                   Reference().as_array(), np.zeros((1000 // 3 + 1, 2)),
+                   steps_per_sample=3, step=1e-3, n_steps=1000)
+    assert raw.t.size == 1001 and not raw.diverged
