@@ -136,17 +136,21 @@ def _add_engine(parser: argparse.ArgumentParser) -> None:
                         help="simulation engine (default: [simulation] engine)")
 
 
-def _kinds(args) -> tuple[str, ...]:
-    """``--kinds a,b,...`` (checked by :func:`load_config`), default the paper's three."""
+def _kinds(args, paper_default: bool = True) -> tuple[str, ...] | None:
+    """``--kinds a,b,...`` (checked by :func:`load_config`); without it the paper's three,
+    or ``None`` (the config's ``[controller] kind``) when ``paper_default`` is false."""
     from gyroctl.spec import PAPER_KINDS
 
-    return tuple(k for k in (args.kinds.split(",") if args.kinds else PAPER_KINDS) if k)
+    if not args.kinds:
+        return PAPER_KINDS if paper_default else None
+    return tuple(k for k in args.kinds.split(",") if k)
 
 
-def _add_kinds(parser: argparse.ArgumentParser, what: str) -> None:
+def _add_kinds(parser: argparse.ArgumentParser, what: str,
+               default: str = "the paper's three") -> None:
     parser.add_argument("--kinds", default=None, metavar="K1,K2,...",
-                        help=f"registered kinds to {what} (default: the paper's three; "
-                        "the baselines are pid, smc, lqr)")
+                        help=f"registered kinds to {what} (default: {default}; the "
+                        "others are pid, smc, lqr and adaptive_smc)")
 
 
 def _scenario(args, kinds=None):
@@ -375,7 +379,7 @@ def _cmd_sample_sweep(args) -> int:
     from gyroctl.progress import Progress
     from gyroctl.studies.sampling import DEFAULT_TIMES, sample_sweep
 
-    kinds = tuple(k for k in args.kinds.split(",") if k) if args.kinds else None
+    kinds = _kinds(args, paper_default=False)
     config = load_config(args.config, kinds=kinds)
     times = _numbers(args.sample_times, "sample-times") or DEFAULT_TIMES
     bits = _numbers(args.adc_bits, "adc-bits", int) or ()
@@ -519,8 +523,7 @@ def _build_parser() -> _Parser:
     p = sub.add_parser("sample-sweep", help="sampled-data controllers over sample times, "
                        "ADC bits and delays: rms error, chattering, surface band")
     _add_config(p)
-    p.add_argument("--kinds", default=None, metavar="K1,K2,...",
-                   help="registered kinds (default: [controller] kind)")
+    _add_kinds(p, "sweep", "[controller] kind")
     p.add_argument("--sample-times", default=None, metavar="T1,T2,...",
                    help="sample times, multiples of the step (default 1e-3,2e-3,4e-3,8e-3)")
     p.add_argument("--adc-bits", default=None, metavar="B1,B2,...",
